@@ -1,0 +1,16 @@
+// usp: ultrasonic shot peening, from the chamber to the residual stress.
+// main only initialises MPI and dispatches; the stages live in libraries.
+#include <deal.II/base/mpi.h>
+
+#include "app/cli.h"
+#include "coupling/chamber_stage.h"
+#include "coupling/pipeline.h"
+#include "impact_fe/impact_command.h"
+
+int main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  return usp::app::run_command_line(argc, argv,
+                                    {usp::coupling::chamber_subcommand(), usp::impact_fe::impact_subcommand(),
+                                     usp::coupling::pipeline_subcommand()});
+}

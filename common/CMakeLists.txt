@@ -1,0 +1,11 @@
+# usp_common: HDF5, JSON, run folders (no deal.II; dynamics tools may use it).
+add_library(usp_common errors.cc hdf5_file.cc json.cc run_folder.cc)
+target_include_directories(usp_common PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(usp_common PUBLIC usp_hdf5)
+target_compile_options(usp_common PRIVATE ${USP_WARNINGS})
+
+# usp_prm: deal.II ParameterHandler helpers and the subcommand interface.
+add_library(usp_prm parameters.cc)
+target_link_libraries(usp_prm PUBLIC usp_common)
+usp_deal_ii_target(usp_prm)
+target_compile_options(usp_prm PRIVATE ${USP_WARNINGS})

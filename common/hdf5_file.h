@@ -1,0 +1,88 @@
+#pragma once
+// HDF5 output and input through the C API (openmpi flavour, the library
+// deal.II links). Conventions: one dataset per quantity, each with a `units`
+// and a `description` attribute; provenance as root attributes. A file is
+// written as NAME.part and renamed to NAME by close(), so a reader never sees
+// a half-written file under the final name. Appendable series are chunked
+// and extendable and flushed by flush(): a killed run leaves a readable
+// .part file with everything up to the last flush.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace usp
+{
+  class H5Writer
+  {
+  public:
+    /// Creates PATH.part (truncating), renamed to PATH by close().
+    explicit H5Writer(const std::string &path);
+    ~H5Writer(); // closes (and renames) if close() was not called
+    H5Writer(const H5Writer &) = delete;
+    H5Writer &operator=(const H5Writer &) = delete;
+
+    void set_attribute(const std::string &name, const std::string &value);
+    void set_attribute(const std::string &name, double value);
+    void set_attribute(const std::string &name, std::int64_t value);
+    /// Attributes on a group or dataset (created by then).
+    void set_attribute(const std::string &object, const std::string &name, const std::string &value);
+
+    /// Creates intermediate groups of "a/b/c" as needed.
+    void write(const std::string &name, const std::vector<double> &data, const std::string &units,
+               const std::string &description);
+    void write(const std::string &name, const std::vector<std::int64_t> &data, const std::string &units,
+               const std::string &description);
+    /// Row-major matrix rows x cols.
+    void write_matrix(const std::string &name, const std::vector<double> &data, std::size_t rows,
+                      std::size_t cols, const std::string &units, const std::string &description);
+    void write_string(const std::string &name, const std::string &text, const std::string &description);
+
+    /// Appendable 1-D series (chunked, unlimited). Values are buffered in
+    /// memory and written at flush().
+    void create_series(const std::string &name, const std::string &units, const std::string &description,
+                       bool integer = false);
+    void append(const std::string &series, double value);
+    void append(const std::string &series, std::int64_t value);
+    std::size_t series_size(const std::string &series) const; // written + buffered
+
+    void flush();
+    void close();
+    const std::string &path() const { return final_path; }
+
+  private:
+    struct Series;
+    std::string final_path;
+    std::int64_t file = -1;
+    std::map<std::string, std::unique_ptr<Series>> series;
+    std::int64_t open_parent(const std::string &name);
+  };
+
+  class H5Reader
+  {
+  public:
+    /// Throws InputError naming the file if it is missing or not HDF5.
+    explicit H5Reader(const std::string &path);
+    ~H5Reader();
+    H5Reader(const H5Reader &) = delete;
+    H5Reader &operator=(const H5Reader &) = delete;
+
+    bool has(const std::string &name) const;
+    std::vector<double> read(const std::string &name) const;
+    std::vector<std::int64_t> read_int(const std::string &name) const;
+    /// rows, cols of a 2-D dataset (cols = 1 for 1-D).
+    std::vector<double> read_matrix(const std::string &name, std::size_t &rows, std::size_t &cols) const;
+    std::string read_string(const std::string &name) const;
+    std::string attribute(const std::string &name, const std::string &object = "/") const;
+    double attribute_double(const std::string &name, const std::string &object = "/") const;
+    bool has_attribute(const std::string &name, const std::string &object = "/") const;
+
+  private:
+    std::string file_path;
+    std::int64_t file = -1;
+  };
+
+  /// The HDF5 library version this process runs (H5get_libversion).
+  std::string hdf5_version();
+} // namespace usp

@@ -1,0 +1,67 @@
+#pragma once
+// Parameter files in deal.II's ParameterHandler format (.prm or .json):
+// each stage declares its entries once (default, Pattern, doc string with the
+// unit) and reads them into a plain struct. These helpers turn deal.II's
+// exceptions into one-line InputErrors that name the file and the entry.
+#include <deal.II/base/parameter_handler.h>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "common/run_folder.h"
+
+namespace usp
+{
+  /// Parses TEXT (prm, or JSON if it starts with '{') into PRM; SOURCE names
+  /// it in error messages (a file name, "the default scene", ...).
+  void parse_parameters(dealii::ParameterHandler &prm, const std::string &text, const std::string &source);
+
+  /// "Section/Subsection/Entry=value": sets one entry; throws InputError
+  /// naming the entry and its allowed values if it does not exist or the
+  /// value does not match the pattern.
+  void set_parameter(dealii::ParameterHandler &prm, const std::string &assignment);
+
+  /// Enters the subsections of "A/B/Entry" and returns "Entry".
+  std::string enter_path(dealii::ParameterHandler &prm, const std::string &path, int &depth);
+
+  /// All parameters, defaults resolved (prm text / JSON text).
+  std::string parameters_as_prm(const dealii::ParameterHandler &prm);
+  std::string parameters_as_json(const dealii::ParameterHandler &prm);
+  /// Defaults with their documentation.
+  std::string parameters_documented(const dealii::ParameterHandler &prm, bool json);
+
+  /// Splits a comma-separated list of doubles ("1, 2.5, 3"); throws InputError
+  /// naming ENTRY on a bad number.
+  std::vector<double> parse_double_list(const std::string &text, const std::string &entry);
+
+  /// One `usp` subcommand. The framework (app/) handles the options common
+  /// to all of them: FILE, --set, --seed, -o, --validate, --print-parameters,
+  /// --test-output, --restart; writes original.prm, parameters.prm/.json.
+  struct RunContext
+  {
+    RunFolder &folder;
+    dealii::ParameterHandler &prm; // parsed and checked
+    std::uint64_t seed = 0;        // "Random seed", after --seed
+    Provenance provenance;
+    bool test_output = false;      // print the short fixed-precision summary on stdout
+    std::string restart_dir;       // --restart DIR (empty: fresh run)
+    std::string input_file;        // empty: the embedded default scene
+  };
+
+  struct Subcommand
+  {
+    std::string name;
+    std::string summary;       // one line for `usp --help`
+    std::string description;   // a paragraph for `usp NAME --help`
+    std::string default_scene; // prm text run when no FILE is given
+    std::string default_output; // default output folder name
+    /// Declares every entry (must include a top-level "Random seed").
+    std::function<void(dealii::ParameterHandler &)> declare;
+    /// Reads the parsed entries and checks combinations; throws InputError.
+    std::function<void(dealii::ParameterHandler &)> check;
+    /// Runs; returns the exit code.
+    std::function<int(RunContext &)> run;
+  };
+} // namespace usp

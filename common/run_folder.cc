@@ -1,0 +1,147 @@
+#include "common/run_folder.h"
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iomanip>
+#include <unistd.h>
+
+#include "common/errors.h"
+#include "common/hdf5_file.h"
+#include "usp/version.h"
+
+namespace usp
+{
+  namespace fs = std::filesystem;
+
+  void write_file_atomic(const std::string &path, const std::string &content)
+  {
+    const std::string part = path + ".part";
+    {
+      std::ofstream out(part, std::ios::binary | std::ios::trunc);
+      if (!out)
+        throw std::runtime_error("cannot write " + part);
+      out << content;
+      out.flush();
+      if (!out)
+        throw std::runtime_error("error while writing " + part);
+    }
+    std::error_code ec;
+    fs::rename(part, path, ec);
+    if (ec)
+      throw std::runtime_error("cannot rename " + part + " to " + path + ": " + ec.message());
+  }
+
+  std::string read_file(const std::string &path)
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in || fs::is_directory(path))
+      throw InputError("cannot read the file '" + path + "' (missing or not readable)");
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  bool file_exists(const std::string &path)
+  {
+    std::error_code ec;
+    return fs::exists(path, ec);
+  }
+
+  RunFolder::RunFolder(const std::string &dir, bool quiet)
+    : directory(dir)
+    , is_quiet(quiet)
+    , start(std::chrono::steady_clock::now())
+  {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir))
+      throw InputError("cannot create the output folder '" + dir + "'" + (ec ? ": " + ec.message() : ""));
+    log_stream.open(path("log.txt"), std::ios::app);
+    if (!log_stream)
+      throw InputError("cannot write the log in the output folder '" + dir + "'");
+  }
+
+  void RunFolder::log(const std::string &line)
+  {
+    if (!is_quiet)
+      std::cout << line << std::endl;
+    log_file_only(line);
+  }
+
+  void RunFolder::log_file_only(const std::string &line)
+  {
+    log_stream << line << '\n';
+    log_stream.flush();
+  }
+
+  void RunFolder::write_text(const std::string &name, const std::string &content) const
+  {
+    write_file_atomic(path(name), content);
+  }
+
+  double RunFolder::elapsed_seconds() const
+  {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+  Progress::Progress(RunFolder *folder, const std::string &what, double total, const std::string &unit,
+                     double interval_s)
+    : folder(folder)
+    , what(what)
+    , unit(unit)
+    , total(total)
+    , interval(interval_s)
+    , start(std::chrono::steady_clock::now())
+    , last(start)
+  {}
+
+  void Progress::update(double done)
+  {
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last).count() < interval)
+      return;
+    last = now;
+    const double elapsed = std::chrono::duration<double>(now - start).count();
+    const double rate = elapsed > 0 ? done / elapsed : 0;
+    const double eta = rate > 0 ? (total - done) / rate : 0;
+    char line[256];
+    std::snprintf(line, sizeof(line), "%s: %5.1f %% (%.4g of %.4g %s, %.3g %s per wall s, ETA %.0f s)",
+                  what.c_str(), total > 0 ? 100.0 * done / total : 0.0, done, total, unit.c_str(), rate,
+                  unit.c_str(), eta);
+    if (folder)
+      {
+        folder->log_file_only(line);
+        if (!folder->quiet() && isatty(fileno(stdout)))
+          std::cout << '\r' << line << std::flush;
+      }
+  }
+
+  void Progress::finish()
+  {
+    if (folder && !folder->quiet() && isatty(fileno(stdout)))
+      std::cout << '\r' << std::string(100, ' ') << '\r' << std::flush;
+  }
+
+  std::string iso_date_utc()
+  {
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&now, &tm);
+    char buffer[32];
+    std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buffer;
+  }
+
+  void write_provenance(H5Writer &file, const Provenance &p)
+  {
+    file.set_attribute("usp_version", p.version.empty() ? std::string(USP_VERSION " (" USP_GIT_REVISION ")") : p.version);
+    file.set_attribute("command_line", p.command_line);
+    file.set_attribute("date", p.date.empty() ? iso_date_utc() : p.date);
+    file.set_attribute("parameters", p.parameters);
+    file.set_attribute("seed", static_cast<std::int64_t>(p.seed));
+    file.set_attribute("hdf5_version", hdf5_version());
+    file.set_attribute("units", std::string("SI (each dataset has a 'units' attribute)"));
+  }
+} // namespace usp

@@ -1,0 +1,10 @@
+if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/chamber_stage.cc OR NOT TARGET usp_impact_fe) # USP_BOOTSTRAP
+  return()
+endif()
+# usp_coupling: the stages' glue (parameters, outputs) and the pipeline.
+add_library(usp_coupling chamber_stage.cc pipeline.cc)
+target_link_libraries(usp_coupling PUBLIC usp_dynamics usp_impact_fe usp_prm usp_common)
+target_include_directories(usp_coupling PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(usp_coupling PRIVATE USP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+usp_deal_ii_target(usp_coupling)
+target_compile_options(usp_coupling PRIVATE ${USP_WARNINGS})

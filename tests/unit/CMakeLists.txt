@@ -1,0 +1,39 @@
+usp_add_gtest(test_common unit SOURCES test_common.cc LIBS usp_prm)
+usp_deal_ii_target(test_common)
+
+# One process, one HDF5: deal.II and usp must load the same library.
+usp_add_gtest(test_hdf5_flavour unit SOURCES test_hdf5_flavour.cc LIBS usp_prm)
+usp_deal_ii_target(test_hdf5_flavour)
+
+if(NOT TARGET usp) # USP_BOOTSTRAP
+  return()
+endif()
+# The command line: help, version, bad input -> exit 2 with a clear message.
+# usp_cli_test(NAME EXPECTED_EXIT REGEX ARGS...)
+function(usp_cli_test name expected_exit regex)
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DEXIT=${expected_exit} "-DREGEX=${regex}"
+      "-DARGS=${ARGN}" -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR}/cli
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.cmake)
+  set_tests_properties(cli.${name} PROPERTIES LABELS unit TIMEOUT 120)
+endfunction()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cli/typo.prm "subsection Chamberr\n  set Length = 0.085\nend\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cli/bad_value.prm "set Random seed = -4\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cli/unknown_entry.prm "set Random sed = 4\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cli/broken.json "{ \"Random seed\": 3, \n")
+usp_cli_test(help 0 "Subcommands:.*chamber.*impact.*pipeline" --help)
+usp_cli_test(version 0 "usp [0-9.]+.*deal.II 9.4.*HDF5 1.10" --version)
+usp_cli_test(unknown_subcommand 2 "unknown subcommand 'chambre'" chambre)
+usp_cli_test(unknown_option 2 "unknown option '--sed'" chamber --sed 3)
+usp_cli_test(missing_file 2 "cannot read the file 'no_such.prm'" chamber no_such.prm)
+usp_cli_test(typo_subsection 2 "typo.prm.*Chamberr" chamber typo.prm --validate)
+usp_cli_test(value_out_of_range 2 "bad_value.prm.*Random seed.*-4" chamber bad_value.prm --validate)
+usp_cli_test(unknown_entry 2 "unknown_entry.prm.*Random sed" chamber unknown_entry.prm --validate)
+usp_cli_test(broken_json 2 "broken.json" chamber broken.json --validate)
+usp_cli_test(set_unknown 2 "--set 'Nope/Entry=1'.*no subsection 'Nope'" chamber --set Nope/Entry=1 --validate)
+usp_cli_test(set_bad_value 2 "--set 'Random seed=abc'" chamber --set "Random seed=abc" --validate)
+usp_cli_test(bad_seed 2 "--seed 'x1'" chamber --seed x1 --validate)
+usp_cli_test(validate_default 0 "valid" chamber --validate)
+usp_cli_test(print_parameters 0 "Random seed" chamber --print-parameters)
+usp_cli_test(print_parameters_json 0 "\"Random seed\"" impact --print-parameters json)
+usp_cli_test(report_nothing 2 "holds no impacts.h5" report .)

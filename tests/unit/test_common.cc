@@ -1,0 +1,150 @@
+// The foundation: JSON, HDF5 round trip and crash safety, parameter errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "common/errors.h"
+#include "common/hdf5_file.h"
+#include "common/json.h"
+#include "common/parameters.h"
+#include "common/run_folder.h"
+
+using namespace usp;
+
+TEST(Json, NumbersRoundTripAndEscapes)
+{
+  JsonObject o;
+  o.add("a", 0.1).add("n", 3).add("s", "quote\" back\\").add("nan", std::nan("")).add("v", std::vector<double>{1, 2});
+  const std::string s = o.str();
+  EXPECT_NE(s.find("\"a\": 0.10000000000000001"), std::string::npos) << s;
+  EXPECT_NE(s.find("\"n\": 3"), std::string::npos);
+  EXPECT_NE(s.find("\"quote\\\" back\\\\\""), std::string::npos) << s;
+  EXPECT_NE(s.find("\"nan\": null"), std::string::npos);
+  EXPECT_NE(s.find("[1, 2]"), std::string::npos);
+}
+
+TEST(Hdf5, WriteReadUnitsAndAtomicRename)
+{
+  const std::string path = "test_common_roundtrip.h5";
+  std::filesystem::remove(path);
+  {
+    H5Writer w(path);
+    w.set_attribute("seed", std::int64_t(42));
+    w.write("group/x", std::vector<double>{1.5, 2.5}, "m", "positions");
+    w.write_matrix("group/m", {1, 2, 3, 4, 5, 6}, 2, 3, "Pa", "a matrix");
+    EXPECT_FALSE(std::filesystem::exists(path)) << "final name only after close()";
+    EXPECT_TRUE(std::filesystem::exists(path + ".part"));
+    w.close();
+  }
+  H5Reader r(path);
+  EXPECT_EQ(r.read("group/x"), (std::vector<double>{1.5, 2.5}));
+  EXPECT_EQ(r.attribute("units", "group/x"), "m");
+  std::size_t rows, cols;
+  const auto m = r.read_matrix("group/m", rows, cols);
+  EXPECT_EQ(rows, 2u);
+  EXPECT_EQ(cols, 3u);
+  EXPECT_EQ(m[5], 6.0);
+  EXPECT_EQ(r.attribute_double("seed"), 42.0);
+  EXPECT_FALSE(r.has("nothing/here"));
+}
+
+TEST(Hdf5, FlushedSeriesSurviveAKill)
+{
+  // A run killed after flush() leaves a readable .part file with the data.
+  const std::string path = "test_common_series.h5";
+  auto *w = new H5Writer(path);
+  w->create_series("t", "s", "time");
+  for (int i = 0; i < 10000; ++i)
+    w->append("t", 0.5 * i);
+  w->flush();
+  w->append("t", -1.0); // not flushed: lost with the crash
+  // Simulate the kill: reopen the .part file while the writer is still open
+  // (H5Fflush has written everything up to the flush).
+  {
+    H5Reader r(path + ".part");
+    const auto t = r.read("t");
+    ASSERT_EQ(t.size(), 10000u);
+    EXPECT_EQ(t[9999], 0.5 * 9999);
+  }
+  delete w; // closes and renames
+  H5Reader r(path);
+  EXPECT_EQ(r.read("t").size(), 10001u);
+}
+
+TEST(Hdf5, MissingAndCorruptFilesAreInputErrors)
+{
+  EXPECT_THROW(H5Reader("no_such_file.h5"), InputError);
+  write_file_atomic("not_hdf5.h5", "plain text");
+  EXPECT_THROW(H5Reader("not_hdf5.h5"), InputError);
+}
+
+namespace
+{
+  void declare(dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("Shot");
+    prm.declare_entry("Diameter", "0.003", dealii::Patterns::Double(1e-5, 0.05), "Shot diameter (m).");
+    prm.declare_entry("Count", "45", dealii::Patterns::Integer(1), "Number of shot.");
+    prm.leave_subsection();
+  }
+
+  std::string message_of(const std::function<void()> &f)
+  {
+    try
+      {
+        f();
+      }
+    catch (const InputError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+} // namespace
+
+TEST(Parameters, ErrorsNameTheSourceAndTheEntry)
+{
+  dealii::ParameterHandler prm;
+  declare(prm);
+  const auto typo = message_of([&] {
+    parse_parameters(prm, "subsection Shot\n  set Diametre = 0.002\nend\n", "scene.prm");
+  });
+  EXPECT_NE(typo.find("scene.prm"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("Diametre"), std::string::npos) << typo;
+
+  const auto range = message_of([&] {
+    parse_parameters(prm, "subsection Shot\n  set Diameter = 1\nend\n", "scene.prm");
+  });
+  EXPECT_NE(range.find("Diameter"), std::string::npos) << range;
+  EXPECT_NE(range.find("0.05"), std::string::npos) << "the allowed range: " << range;
+
+  const auto set = message_of([&] { set_parameter(prm, "Shot/Count=-3"); });
+  EXPECT_NE(set.find("Shot/Count=-3"), std::string::npos) << set;
+  EXPECT_NE(message_of([&] { set_parameter(prm, "Shot/Colour=red"); }).find("Colour"), std::string::npos);
+  EXPECT_NE(message_of([&] { set_parameter(prm, "Shto/Count=3"); }).find("Shto"), std::string::npos);
+
+  set_parameter(prm, "Shot/Count=90");
+  prm.enter_subsection("Shot");
+  EXPECT_EQ(prm.get_integer("Count"), 90);
+  prm.leave_subsection();
+}
+
+TEST(Parameters, JsonInputAndOutput)
+{
+  dealii::ParameterHandler prm;
+  declare(prm);
+  parse_parameters(prm, "{ \"Shot\": { \"Count\": \"181\" } }", "scene.json");
+  prm.enter_subsection("Shot");
+  EXPECT_EQ(prm.get_integer("Count"), 181);
+  prm.leave_subsection();
+  EXPECT_NE(parameters_as_json(prm).find("181"), std::string::npos);
+  EXPECT_NE(parameters_documented(prm, false).find("Shot diameter (m)"), std::string::npos);
+}
+
+TEST(Parameters, DoubleLists)
+{
+  EXPECT_EQ(parse_double_list("1, 2.5,3e0", "V"), (std::vector<double>{1, 2.5, 3}));
+  EXPECT_TRUE(parse_double_list("", "V").empty());
+  EXPECT_THROW(parse_double_list("1, x", "V"), InputError);
+}
