@@ -1,0 +1,884 @@
+// The chamber-to-stress pipeline; the model is described in pipeline.h and
+// docs/theory_pipeline.md.
+#include "coupling/pipeline.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "common/errors.h"
+#include "common/hdf5_file.h"
+#include "common/json.h"
+#include "common/run_folder.h"
+#include "coupling/chamber_stage.h"
+#include "impact_fe/impact_model.h"
+#include "impact_fe/impact_parameters.h"
+
+namespace usp::coupling
+{
+  using impact_fe::ImpactParameters;
+  using impact_fe::ImpactResult;
+
+  // ---------------------------------------------------------------------
+  // Profiles and their measures
+  ProfileMetrics profile_metrics(const std::vector<double> &z, const std::vector<double> &s)
+  {
+    ProfileMetrics m;
+    if (z.size() < 2 || s.size() != z.size())
+      return m;
+    const auto peak = std::min_element(s.begin(), s.end()) - s.begin();
+    if (s[peak] >= 0)
+      return m;
+    m.peak_stress_Pa = s[peak];
+    m.depth_of_peak_m = z[peak];
+    m.compressive_depth_m = z.back();
+    for (std::size_t i = peak; i + 1 < s.size(); ++i)
+      if (s[i] < 0 && s[i + 1] >= 0)
+        {
+          m.compressive_depth_m = z[i] + (z[i + 1] - z[i]) * (-s[i]) / (s[i + 1] - s[i]);
+          break;
+        }
+    // Trapezoidal rule on min(sigma, 0), splitting segments at sign changes.
+    for (std::size_t i = 0; i + 1 < s.size(); ++i)
+      {
+        const double a = s[i], b = s[i + 1], h = z[i + 1] - z[i];
+        if (a <= 0 && b <= 0)
+          m.compressive_integral_N_m += 0.5 * (a + b) * h;
+        else if (a < 0 && b > 0)
+          m.compressive_integral_N_m += 0.5 * a * h * (-a) / (b - a);
+        else if (a > 0 && b < 0)
+          m.compressive_integral_N_m += 0.5 * b * h * (-b) / (a - b);
+      }
+    return m;
+  }
+
+  std::pair<std::size_t, double> locate(const std::vector<double> &nodes, double v)
+  {
+    if (nodes.size() < 2 || v <= nodes.front())
+      return {0, 0.0};
+    if (v >= nodes.back())
+      return {nodes.size() - 2, 1.0};
+    const std::size_t k = std::upper_bound(nodes.begin(), nodes.end(), v) - nodes.begin() - 1;
+    return {k, (v - nodes[k]) / (nodes[k + 1] - nodes[k])};
+  }
+
+  std::vector<double> node_weights(const std::vector<double> &nodes, const std::vector<double> &velocities)
+  {
+    std::vector<double> w(nodes.size(), 0.0);
+    if (velocities.empty())
+      return w;
+    for (const double v : velocities)
+      {
+        if (nodes.size() == 1)
+          {
+            w[0] += 1;
+            continue;
+          }
+        const auto [k, lambda] = locate(nodes, v);
+        w[k] += 1 - lambda;
+        w[k + 1] += lambda;
+      }
+    for (double &x : w)
+      x /= velocities.size();
+    return w;
+  }
+
+  namespace
+  {
+    // -------------------------------------------------------------------
+    // Parameters
+    struct PipelineParameters
+    {
+      std::string impacts_file;
+      double tolerance = 0.03;
+      int initial_nodes = 5;
+      int maximum_nodes = 24;
+      int bootstrap_samples = 200;
+      bool discretisation_check = true;
+      bool make_plots = true;
+    };
+
+    void declare(dealii::ParameterHandler &prm)
+    {
+      using namespace dealii;
+      prm.enter_subsection("Pipeline");
+      prm.declare_entry("Impacts file", "", Patterns::Anything(),
+                        "An impacts.h5 written by `usp chamber`, used instead of running the Chamber section "
+                        "(its normal velocities are read; the Chamber section is then ignored). Empty: run "
+                        "the chamber.");
+      prm.declare_entry("Tolerance", "0.03", Patterns::Double(1e-4, 0.5),
+                        "Target relative error of the interpolated residual stress profile between velocity "
+                        "nodes, relative to the largest |sigma_rr| of all nodes. A node is added where the "
+                        "profile computed at an interval's midpoint differs from the interpolation by more. "
+                        "Unitless, in [1e-4, 0.5].");
+      prm.declare_entry("Initial nodes", "5", Patterns::Integer(2, 50),
+                        "Velocity nodes placed at quantiles of the impact velocity distribution before the "
+                        "adaptive refinement (the lowest at the 1 % quantile, the highest at the largest "
+                        "recorded velocity). Integer in [2, 50].");
+      prm.declare_entry("Maximum nodes", "24", Patterns::Integer(2, 400),
+                        "Largest number of impact model runs at velocity nodes (the refinement stops there "
+                        "and the run reports the tolerance as not met). Integer in [2, 400].");
+      prm.declare_entry("Bootstrap samples", "200", Patterns::Integer(0, 100000),
+                        "Bootstrap resamples of the impacts for the sampling error of the averaged profile "
+                        "(0: none). Integer in [0, 100000].");
+      prm.declare_entry("Discretisation check", "true", Patterns::Bool(),
+                        "Run the mean-velocity impact once more with the mesh refined once, and report the "
+                        "change of the peak residual stress as the impact model's discretisation error.");
+      prm.declare_entry("Make plots", "true", Patterns::Bool(),
+                        "Draw the PNG plots with /usr/bin/python3 (matplotlib, h5py).");
+      prm.leave_subsection();
+      prm.enter_subsection("Chamber");
+      declare_chamber_parameters(prm);
+      prm.leave_subsection();
+      prm.enter_subsection("Impact");
+      impact_fe::declare_impact_parameters(prm);
+      prm.leave_subsection();
+    }
+
+    struct AllParameters
+    {
+      PipelineParameters pipeline;
+      dynamics::ChamberParameters chamber;
+      ImpactParameters impact;
+    };
+
+    AllParameters parse(dealii::ParameterHandler &prm)
+    {
+      AllParameters a;
+      prm.enter_subsection("Pipeline");
+      a.pipeline.impacts_file = prm.get("Impacts file");
+      a.pipeline.tolerance = prm.get_double("Tolerance");
+      a.pipeline.initial_nodes = prm.get_integer("Initial nodes");
+      a.pipeline.maximum_nodes = prm.get_integer("Maximum nodes");
+      a.pipeline.bootstrap_samples = prm.get_integer("Bootstrap samples");
+      a.pipeline.discretisation_check = prm.get_bool("Discretisation check");
+      a.pipeline.make_plots = prm.get_bool("Make plots");
+      prm.leave_subsection();
+      if (a.pipeline.maximum_nodes < a.pipeline.initial_nodes)
+        throw InputError("entry 'Pipeline/Maximum nodes' = " + std::to_string(a.pipeline.maximum_nodes) +
+                         ": must be at least 'Pipeline/Initial nodes' = " +
+                         std::to_string(a.pipeline.initial_nodes));
+      if (!a.pipeline.impacts_file.empty() && !file_exists(a.pipeline.impacts_file))
+        throw InputError("entry 'Pipeline/Impacts file': the file '" + a.pipeline.impacts_file +
+                         "' does not exist");
+      prm.enter_subsection("Chamber");
+      try
+        {
+          a.chamber = parse_chamber_parameters(prm);
+        }
+      catch (...)
+        {
+          prm.leave_subsection();
+          throw;
+        }
+      prm.leave_subsection();
+      prm.enter_subsection("Impact");
+      try
+        {
+          a.impact = impact_fe::parse_impact_parameters(prm);
+        }
+      catch (...)
+        {
+          prm.leave_subsection();
+          throw;
+        }
+      prm.leave_subsection();
+      a.chamber.seed = static_cast<std::uint64_t>(prm.get_integer("Random seed"));
+      return a;
+    }
+
+    // -------------------------------------------------------------------
+    // Impact runs at the nodes: stored one file per node (restart), shared
+    // out over the MPI ranks.
+    std::string fingerprint(const ImpactParameters &p)
+    {
+      // Everything that changes a node's result: a node file with another
+      // fingerprint is recomputed, never reused.
+      std::ostringstream s;
+      s.precision(17);
+      const auto &t = p.target;
+      s << p.diameter_m << ' ' << p.density_kg_m3 << ' ' << p.rigid << ' ' << p.shot_youngs_modulus_Pa << ' '
+        << p.shot_poisson_ratio << ' ' << t.name << ' ' << t.youngs_modulus_Pa << ' ' << t.poisson_ratio << ' '
+        << t.density_kg_m3 << ' ' << static_cast<int>(t.law) << ' ' << t.yield_stress_Pa << ' '
+        << t.hardening_modulus_Pa << ' ' << t.voce_saturation_Pa << ' ' << t.voce_rate << ' ' << t.jc_A_Pa << ' '
+        << t.jc_B_Pa << ' ' << t.jc_n << ' ' << t.jc_C << ' ' << t.jc_reference_rate_1_s << ' '
+        << t.kinematic_modulus_Pa << ' ' << t.dynamic_recovery << ' ' << p.target_size << ' '
+        << p.fine_zone_radius << ' ' << p.fine_zone_depth << ' ' << p.cells_per_contact_radius << ' '
+        << p.grading_ratio << ' ' << p.refinement_level << ' ' << p.fe_degree << ' ' << p.steps_per_contact_time
+        << ' ' << p.newton_tolerance << ' ' << p.profile_depth_m << ' ' << p.profile_points;
+      return s.str();
+    }
+
+    // The parts of an ImpactResult the pipeline uses, as one vector.
+    constexpr int n_scalars = 12;
+    std::vector<double> pack(const ImpactResult &r)
+    {
+      std::vector<double> v = {r.impact_velocity_m_s,
+                               r.restitution,
+                               r.print_diameter_m,
+                               r.print_depth_m,
+                               r.peak_residual_stress_Pa,
+                               r.depth_of_peak_m,
+                               r.compressive_depth_m,
+                               r.wall_time_s,
+                               r.converged ? 1.0 : 0.0,
+                               static_cast<double>(r.dofs),
+                               r.peak_force_N,
+                               static_cast<double>(r.depth_m.size())};
+      for (const auto *p : {&r.depth_m, &r.sigma_rr_centre_Pa, &r.sigma_zz_centre_Pa, &r.sigma_rr_print_average_Pa,
+                            &r.peeq_centre})
+        {
+          if (p->size() != r.depth_m.size())
+            throw std::logic_error("impact result: profiles of unequal length");
+          v.insert(v.end(), p->begin(), p->end());
+        }
+      return v;
+    }
+
+    ImpactResult unpack(const std::vector<double> &v)
+    {
+      ImpactResult r;
+      r.impact_velocity_m_s = v.at(0);
+      r.restitution = v[1];
+      r.print_diameter_m = v[2];
+      r.print_depth_m = v[3];
+      r.peak_residual_stress_Pa = v[4];
+      r.depth_of_peak_m = v[5];
+      r.compressive_depth_m = v[6];
+      r.wall_time_s = v[7];
+      r.converged = v[8] > 0.5;
+      r.dofs = static_cast<int>(v[9]);
+      r.peak_force_N = v[10];
+      const std::size_t n = static_cast<std::size_t>(v[11]);
+      if (v.size() != n_scalars + 5 * n)
+        throw std::runtime_error("corrupt node record");
+      auto take = [&](int i) {
+        return std::vector<double>(v.begin() + n_scalars + i * n, v.begin() + n_scalars + (i + 1) * n);
+      };
+      r.depth_m = take(0);
+      r.sigma_rr_centre_Pa = take(1);
+      r.sigma_zz_centre_Pa = take(2);
+      r.sigma_rr_print_average_Pa = take(3);
+      r.peeq_centre = take(4);
+      return r;
+    }
+
+    class NodeRunner
+    {
+    public:
+      NodeRunner(RunFolder &folder, const ImpactParameters &p, const std::string &restart_dir)
+        : folder(folder)
+        , p(p)
+        , key(fingerprint(p))
+        , dir(folder.path("nodes"))
+        , restart_dir(restart_dir.empty() ? "" : restart_dir + "/nodes")
+        , rank(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD))
+        , ranks(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD))
+      {
+        std::filesystem::create_directories(dir);
+      }
+
+      /// Runs (or reloads) the impacts at the given velocities, shared out
+      /// over the ranks; every rank returns all results. LABEL names the
+      /// purpose in the log.
+      std::vector<ImpactResult> run(const std::vector<double> &velocities, const std::string &label,
+                                    const ImpactParameters *override_parameters = nullptr)
+      {
+        const ImpactParameters &q = override_parameters ? *override_parameters : p;
+        const std::string q_key = override_parameters ? fingerprint(q) : key;
+        std::vector<std::vector<double>> packed(velocities.size());
+        std::string failure;
+        for (std::size_t i = 0; i < velocities.size(); ++i)
+          if (i % ranks == rank)
+            {
+              const double v = velocities[i];
+              const std::string name = file_name(v, q_key);
+              if (load(restart_dir.empty() ? dir + "/" + name : restart_dir + "/" + name, q_key, packed[i]) ||
+                  load(dir + "/" + name, q_key, packed[i]))
+                {
+                  ++reused;
+                  folder.log_file_only(label + ": V = " + format(v) + " m/s reloaded from " + name);
+                  if (!restart_dir.empty() && !file_exists(dir + "/" + name))
+                    save(dir + "/" + name, q_key, packed[i]);
+                  continue;
+                }
+              try
+                {
+                  const ImpactResult r = impact_fe::simulate_impact(
+                    q, v, [this](const std::string &line) { folder.log_file_only("    " + line); });
+                  if (!r.converged)
+                    throw SolverError("the impact model did not converge");
+                  packed[i] = pack(r);
+                  save(dir + "/" + name, q_key, packed[i]);
+                  ++computed;
+                  char line[200];
+                  std::snprintf(line, sizeof(line),
+                                "%s: V = %.4f m/s: peak sigma_rr %.1f MPa at %.1f um, restitution %.3f, %.1f s",
+                                label.c_str(), v, r.peak_residual_stress_Pa / 1e6, r.depth_of_peak_m * 1e6,
+                                r.restitution, r.wall_time_s);
+                  folder.log(line);
+                }
+              catch (const std::exception &e)
+                {
+                  failure = "the impact model failed at V = " + format(v) + " m/s (" + label + "): " + e.what();
+                  break;
+                }
+            }
+        // Every rank learns about a failure anywhere, then the results.
+        const std::vector<std::string> failures = dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, failure);
+        for (const auto &f : failures)
+          if (!f.empty())
+            throw SolverError(f + ". The finished nodes are kept in " + dir + "; `usp pipeline FILE --restart " +
+                              folder.dir() + "` resumes without recomputing them.");
+        std::vector<ImpactResult> results;
+        for (std::size_t i = 0; i < velocities.size(); ++i)
+          {
+            if (ranks > 1)
+              packed[i] = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, packed[i], i % ranks);
+            results.push_back(unpack(packed[i]));
+          }
+        return results;
+      }
+
+      int computed = 0, reused = 0;
+
+    private:
+      RunFolder &folder;
+      const ImpactParameters &p;
+      const std::string key, dir, restart_dir;
+      const unsigned rank, ranks;
+
+      static std::string format(double v)
+      {
+        char b[32];
+        std::snprintf(b, sizeof(b), "%.6g", v);
+        return b;
+      }
+
+      static std::string file_name(double v, const std::string &key)
+      {
+        // The velocity in full precision plus a hash of the parameters.
+        char b[96];
+        std::snprintf(b, sizeof(b), "node_v%.17g_%016zx.h5", v, std::hash<std::string>{}(key));
+        return b;
+      }
+
+      static bool load(const std::string &path, const std::string &key, std::vector<double> &data)
+      {
+        if (!file_exists(path))
+          return false;
+        try
+          {
+            H5Reader r(path);
+            if (r.attribute("impact_parameters") != key)
+              return false;
+            data = r.read("record");
+            unpack(data); // validates
+            return true;
+          }
+        catch (const std::exception &)
+          {
+            return false; // truncated or foreign: recompute
+          }
+      }
+
+      static void save(const std::string &path, const std::string &key, const std::vector<double> &data)
+      {
+        H5Writer w(path);
+        w.set_attribute("impact_parameters", key);
+        w.write("record", data, "SI (see coupling/pipeline.cc pack())", "packed impact result of one node");
+        w.close();
+      }
+    };
+
+    // -------------------------------------------------------------------
+    // The average and its sampling error.
+    std::vector<double> combine(const std::vector<double> &w, const std::vector<std::vector<double>> &profiles)
+    {
+      std::vector<double> out(profiles.front().size(), 0.0);
+      for (std::size_t k = 0; k < w.size(); ++k)
+        for (std::size_t j = 0; j < out.size(); ++j)
+          out[j] += w[k] * profiles[k][j];
+      return out;
+    }
+
+    double quantile(std::vector<double> v, double q)
+    {
+      if (v.empty())
+        return 0;
+      std::sort(v.begin(), v.end());
+      const double x = q * (v.size() - 1);
+      const std::size_t i = static_cast<std::size_t>(std::floor(x));
+      return i + 1 < v.size() ? v[i] + (x - i) * (v[i + 1] - v[i]) : v.back();
+    }
+
+    // The normal velocities of an impacts.h5 written by `usp chamber`.
+    std::vector<double> read_normal_velocities(const std::string &path)
+    {
+      H5Reader r(path);
+      const std::string name = "impacts/normal_velocity";
+      if (!r.has(name))
+        throw InputError("'" + path + "' has no dataset '" + name + "': not an impacts.h5 of usp chamber " +
+                         "(or of another version)");
+      return r.read(name);
+    }
+  } // namespace
+
+  // -----------------------------------------------------------------------
+  namespace
+  {
+    int run_pipeline(RunContext &ctx)
+    {
+      RunFolder &folder = ctx.folder;
+      const unsigned rank = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+      AllParameters all = parse(ctx.prm);
+      const PipelineParameters &pp = all.pipeline;
+      ImpactParameters &ip = all.impact;
+      ip.make_plots = false; // the node runs draw nothing; the pipeline plots
+      ip.write_vtu = false;
+
+      // 1. The impact distribution.
+      std::vector<double> velocities;
+      std::string impacts_source;
+      if (rank == 0)
+        {
+          if (!pp.impacts_file.empty())
+            {
+              velocities = read_normal_velocities(pp.impacts_file);
+              impacts_source = pp.impacts_file;
+            }
+          else
+            {
+              const std::string chamber_dir = folder.path("chamber");
+              const std::string restart_chamber = ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/chamber";
+              if (!restart_chamber.empty() && file_exists(restart_chamber + "/impacts.h5") &&
+                  file_exists(restart_chamber + "/summary.json"))
+                {
+                  folder.log("chamber: reusing " + restart_chamber + "/impacts.h5 (restart)");
+                  velocities = read_normal_velocities(restart_chamber + "/impacts.h5");
+                }
+              else
+                {
+                  RunFolder chamber_folder(chamber_dir, folder.quiet());
+                  chamber_folder.write_text("parameters.json", ctx.provenance.parameters);
+                  RunContext sub{chamber_folder, ctx.prm};
+                  sub.seed = ctx.seed;
+                  sub.provenance = ctx.provenance;
+                  const ChamberStageResult chamber = run_chamber_stage(all.chamber, sub);
+                  for (const auto &i : chamber.impacts)
+                    velocities.push_back(i.normal_velocity);
+                }
+              impacts_source = chamber_dir + "/impacts.h5";
+            }
+        }
+      velocities = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, velocities, 0);
+      velocities.erase(std::remove_if(velocities.begin(), velocities.end(), [](double v) { return !(v > 0); }),
+                       velocities.end());
+      if (velocities.empty())
+        throw InputError("the chamber recorded no impact on the sample: nothing to average (a longer "
+                         "'Chamber/.../End time' or more shot?)");
+      std::vector<double> sorted = velocities;
+      std::sort(sorted.begin(), sorted.end());
+      const double n = velocities.size();
+      const double mean_v = std::accumulate(velocities.begin(), velocities.end(), 0.0) / n;
+      const double rms_v =
+        std::sqrt(std::inner_product(velocities.begin(), velocities.end(), velocities.begin(), 0.0) / n);
+      const double v_max = sorted.back();
+      char line[300];
+      std::snprintf(line, sizeof(line),
+                    "pipeline: %zu sample impacts, mean normal velocity %.4f m/s, rms %.4f m/s, max %.4f m/s",
+                    velocities.size(), mean_v, rms_v, v_max);
+      folder.log(line);
+
+      // 2. Nodes: Johnson's yield velocity (zero profile), quantiles, then
+      // bisection where the interpolation misses the computed profile.
+      const double v_yield = impact_fe::johnson_yield_velocity(ip);
+      NodeRunner runner(folder, ip, ctx.restart_dir);
+      std::vector<double> node_v;
+      std::vector<ImpactResult> node_r;
+      auto insert_nodes = [&](const std::vector<double> &vs, const std::vector<ImpactResult> &rs) {
+        for (std::size_t i = 0; i < vs.size(); ++i)
+          {
+            const auto at = std::lower_bound(node_v.begin(), node_v.end(), vs[i]) - node_v.begin();
+            node_v.insert(node_v.begin() + at, vs[i]);
+            node_r.insert(node_r.begin() + at, rs[i]);
+          }
+      };
+
+      std::vector<double> initial;
+      const double v_low = std::max(2 * v_yield, quantile(sorted, 0.01));
+      if (v_max > v_low)
+        {
+          for (int k = 0; k < pp.initial_nodes; ++k)
+            {
+              const double q = static_cast<double>(k) / (pp.initial_nodes - 1);
+              const double v = k == 0 ? v_low : quantile(sorted, 0.01 + 0.99 * q);
+              if (initial.empty() || v > initial.back() * 1.02)
+                initial.push_back(v);
+            }
+          if (initial.back() < v_max)
+            initial.back() = v_max;
+        }
+      else
+        initial.push_back(std::max(v_max, 1.01 * v_yield));
+      insert_nodes(initial, runner.run(initial, "initial node"));
+
+      // The elastic node: no plastic strain, no residual stress.
+      ImpactResult elastic = node_r.front();
+      elastic.impact_velocity_m_s = v_yield;
+      for (auto *p : {&elastic.sigma_rr_centre_Pa, &elastic.sigma_zz_centre_Pa, &elastic.sigma_rr_print_average_Pa,
+                      &elastic.peeq_centre})
+        std::fill(p->begin(), p->end(), 0.0);
+      elastic.peak_residual_stress_Pa = elastic.depth_of_peak_m = elastic.compressive_depth_m = 0;
+      elastic.print_diameter_m = elastic.print_depth_m = 0;
+      elastic.restitution = 1;
+      elastic.wall_time_s = 0;
+      if (v_yield < node_v.front())
+        insert_nodes({v_yield}, {elastic});
+
+      auto scale = [&]() {
+        double s = 0;
+        for (const auto &r : node_r)
+          for (const double x : r.sigma_rr_centre_Pa)
+            s = std::max(s, std::abs(x));
+        return s > 0 ? s : 1.0;
+      };
+      auto share_in = [&](double a, double b) {
+        return (std::upper_bound(sorted.begin(), sorted.end(), b) - std::lower_bound(sorted.begin(), sorted.end(), a)) /
+               n;
+      };
+
+      // Intervals still to check, as their left node velocity; accepted
+      // intervals keep the error their check measured.
+      struct Interval
+      {
+        double a, b, error, share;
+      };
+      std::vector<Interval> accepted;
+      std::vector<std::pair<double, double>> open;
+      for (std::size_t k = 0; k + 1 < node_v.size(); ++k)
+        open.emplace_back(node_v[k], node_v[k + 1]);
+      int runs_at_nodes = static_cast<int>(initial.size());
+      int rounds = 0;
+      bool tolerance_met = true;
+      while (!open.empty())
+        {
+          // Intervals without impacts do not change the average.
+          std::vector<std::pair<double, double>> todo;
+          for (const auto &[a, b] : open)
+            if (share_in(a, b) > 0)
+              todo.emplace_back(a, b);
+            else
+              accepted.push_back({a, b, 0.0, 0.0});
+          open.clear();
+          if (todo.empty())
+            break;
+          // Largest shares first, within the budget.
+          std::sort(todo.begin(), todo.end(), [&](const auto &x, const auto &y) {
+            return share_in(x.first, x.second) > share_in(y.first, y.second);
+          });
+          const int budget = pp.maximum_nodes - runs_at_nodes;
+          if (budget <= 0)
+            {
+              tolerance_met = false;
+              for (const auto &[a, b] : todo)
+                accepted.push_back({a, b, std::numeric_limits<double>::quiet_NaN(), share_in(a, b)});
+              break;
+            }
+          if (static_cast<int>(todo.size()) > budget)
+            {
+              for (std::size_t i = budget; i < todo.size(); ++i)
+                accepted.push_back(
+                  {todo[i].first, todo[i].second, std::numeric_limits<double>::quiet_NaN(),
+                   share_in(todo[i].first, todo[i].second)});
+              todo.resize(budget);
+              tolerance_met = false;
+            }
+          std::vector<double> mids;
+          for (const auto &[a, b] : todo)
+            mids.push_back(0.5 * (a + b));
+          const auto results = runner.run(mids, "refinement " + std::to_string(++rounds));
+          runs_at_nodes += mids.size();
+          const double s = scale();
+          for (std::size_t i = 0; i < mids.size(); ++i)
+            {
+              const auto [a, b] = todo[i];
+              const std::size_t ka = std::lower_bound(node_v.begin(), node_v.end(), a) - node_v.begin();
+              const auto &ra = node_r[ka].sigma_rr_centre_Pa, &rb = node_r[ka + 1].sigma_rr_centre_Pa;
+              const auto &rm = results[i].sigma_rr_centre_Pa;
+              const double lambda = (mids[i] - a) / (b - a);
+              double e = 0;
+              for (std::size_t j = 0; j < rm.size(); ++j)
+                e = std::max(e, std::abs(rm[j] - ((1 - lambda) * ra[j] + lambda * rb[j])));
+              e /= s;
+              std::snprintf(line, sizeof(line),
+                            "  interval [%.4f, %.4f] m/s (%.1f %% of impacts): interpolation error %.2f %%%s", a,
+                            b, 100 * share_in(a, b), 100 * e, e > pp.tolerance ? ", bisected" : "");
+              folder.log_file_only(line);
+              if (e > pp.tolerance)
+                {
+                  open.emplace_back(a, mids[i]);
+                  open.emplace_back(mids[i], b);
+                }
+              else
+                {
+                  accepted.push_back({a, mids[i], e, share_in(a, mids[i])});
+                  accepted.push_back({mids[i], b, e, share_in(mids[i], b)});
+                }
+            }
+          insert_nodes(mids, results);
+        }
+      // The interpolation error of the average: each impact carries the
+      // error measured on its interval (unchecked intervals: the tolerance
+      // is not known to hold; they count at the full tolerance and flag it).
+      double interpolation_error = 0;
+      for (const auto &i : accepted)
+        interpolation_error += i.share * (std::isnan(i.error) ? std::max(pp.tolerance, 0.1) : i.error);
+
+      // 3. The average over the impacts and its bootstrap band.
+      const std::vector<double> depth = node_r.front().depth_m;
+      std::vector<std::vector<double>> prr, pzz, pavg, ppeeq;
+      for (const auto &r : node_r)
+        {
+          prr.push_back(r.sigma_rr_centre_Pa);
+          pzz.push_back(r.sigma_zz_centre_Pa);
+          pavg.push_back(r.sigma_rr_print_average_Pa);
+          ppeeq.push_back(r.peeq_centre);
+        }
+      const std::vector<double> weights = node_weights(node_v, velocities);
+      const std::vector<double> avg_rr = combine(weights, prr), avg_zz = combine(weights, pzz),
+                                avg_print = combine(weights, pavg), avg_peeq = combine(weights, ppeeq);
+      const ProfileMetrics m_avg = profile_metrics(depth, avg_rr);
+
+      std::vector<double> band_low(depth.size(), 0.0), band_high(depth.size(), 0.0);
+      double bootstrap_peak_std = 0;
+      if (pp.bootstrap_samples > 0)
+        {
+          std::mt19937_64 rng(ctx.seed ^ 0x9e3779b97f4a7c15ULL);
+          std::uniform_int_distribution<std::size_t> pick(0, velocities.size() - 1);
+          std::vector<std::vector<double>> samples(depth.size());
+          std::vector<double> peaks;
+          std::vector<double> resampled(velocities.size());
+          for (int b = 0; b < pp.bootstrap_samples; ++b)
+            {
+              for (auto &v : resampled)
+                v = velocities[pick(rng)];
+              const auto profile = combine(node_weights(node_v, resampled), prr);
+              for (std::size_t j = 0; j < depth.size(); ++j)
+                samples[j].push_back(profile[j]);
+              peaks.push_back(profile_metrics(depth, profile).peak_stress_Pa);
+            }
+          for (std::size_t j = 0; j < depth.size(); ++j)
+            {
+              band_low[j] = quantile(samples[j], 0.025);
+              band_high[j] = quantile(samples[j], 0.975);
+            }
+          const double mp = std::accumulate(peaks.begin(), peaks.end(), 0.0) / peaks.size();
+          for (const double p : peaks)
+            bootstrap_peak_std += (p - mp) * (p - mp);
+          bootstrap_peak_std = std::sqrt(bootstrap_peak_std / std::max<std::size_t>(1, peaks.size() - 1));
+        }
+      const double sampling_error = m_avg.peak_stress_Pa != 0 ? 2 * bootstrap_peak_std / std::abs(m_avg.peak_stress_Pa)
+                                                              : 0;
+
+      // 4. The nominal single-velocity models (computed, not interpolated).
+      const auto nominal = runner.run({mean_v, rms_v}, "nominal");
+      const ProfileMetrics m_mean = profile_metrics(depth, nominal[0].sigma_rr_centre_Pa);
+      const ProfileMetrics m_rms = profile_metrics(depth, nominal[1].sigma_rr_centre_Pa);
+
+      double discretisation_error = std::numeric_limits<double>::quiet_NaN();
+      if (pp.discretisation_check)
+        {
+          ImpactParameters finer = ip;
+          finer.refinement_level += 1;
+          const auto fine = runner.run({mean_v}, "discretisation check (mesh refined once)", &finer);
+          const ProfileMetrics m_fine = profile_metrics(depth, fine[0].sigma_rr_centre_Pa);
+          if (m_fine.peak_stress_Pa != 0)
+            discretisation_error =
+              std::abs(m_mean.peak_stress_Pa - m_fine.peak_stress_Pa) / std::abs(m_fine.peak_stress_Pa);
+        }
+      const double estimated_error = interpolation_error + sampling_error +
+                                     (std::isnan(discretisation_error) ? 0.0 : discretisation_error);
+      auto relative_difference = [](double a, double b) { return b != 0 ? (a - b) / std::abs(b) : 0.0; };
+
+      // 5. Records.
+      const double wall = folder.elapsed_seconds();
+      if (rank == 0)
+        {
+          H5Writer h5(folder.path("pipeline.h5"));
+          write_provenance(h5, ctx.provenance);
+          h5.set_attribute("impacts_source", impacts_source);
+          h5.write("depth", depth, "m", "depth below the sample surface of the profiles");
+          h5.write("impacts/normal_velocity", velocities, "m/s", "normal impact velocity of every sample impact");
+          h5.write("nodes/velocity", node_v, "m/s", "velocity nodes of the impact model, increasing");
+          h5.write("nodes/weight", weights, "1",
+                   "W_k: averaged profile = sum_k W_k * nodes/sigma_rr_centre[k] (hat functions in velocity)");
+          std::vector<double> flat_rr, flat_zz, flat_avg, flat_peeq, restitution, print_d, node_time;
+          for (std::size_t k = 0; k < node_r.size(); ++k)
+            {
+              flat_rr.insert(flat_rr.end(), prr[k].begin(), prr[k].end());
+              flat_zz.insert(flat_zz.end(), pzz[k].begin(), pzz[k].end());
+              flat_avg.insert(flat_avg.end(), pavg[k].begin(), pavg[k].end());
+              flat_peeq.insert(flat_peeq.end(), ppeeq[k].begin(), ppeeq[k].end());
+              restitution.push_back(node_r[k].restitution);
+              print_d.push_back(node_r[k].print_diameter_m);
+              node_time.push_back(node_r[k].wall_time_s);
+            }
+          const std::size_t K = node_r.size(), J = depth.size();
+          h5.write_matrix("nodes/sigma_rr_centre", flat_rr, K, J, "Pa",
+                          "residual sigma_rr (= sigma_tt) on the axis under the print, per node (rows) and depth");
+          h5.write_matrix("nodes/sigma_zz_centre", flat_zz, K, J, "Pa", "residual sigma_zz on the axis, per node");
+          h5.write_matrix("nodes/sigma_rr_print_average", flat_avg, K, J, "Pa",
+                          "residual sigma_rr averaged over the print radius, per node");
+          h5.write_matrix("nodes/peeq_centre", flat_peeq, K, J, "1", "equivalent plastic strain on the axis");
+          h5.write("nodes/restitution", restitution, "1", "rebound / impact velocity at each node");
+          h5.write("nodes/print_diameter", print_d, "m", "print diameter at each node");
+          h5.write("nodes/wall_time", node_time, "s", "wall time of the impact model at each node (0: analytic)");
+          h5.write("averaged/sigma_rr_centre", avg_rr, "Pa", "impact-averaged residual sigma_rr on the axis");
+          h5.write("averaged/sigma_zz_centre", avg_zz, "Pa", "impact-averaged residual sigma_zz on the axis");
+          h5.write("averaged/sigma_rr_print_average", avg_print, "Pa",
+                   "impact-averaged residual sigma_rr averaged over the print radius");
+          h5.write("averaged/peeq_centre", avg_peeq, "1", "impact-averaged equivalent plastic strain on the axis");
+          h5.write("averaged/sigma_rr_centre_band_low", band_low, "Pa", "bootstrap 2.5 % quantile");
+          h5.write("averaged/sigma_rr_centre_band_high", band_high, "Pa", "bootstrap 97.5 % quantile");
+          h5.write("mean_velocity/sigma_rr_centre", nominal[0].sigma_rr_centre_Pa, "Pa",
+                   "residual sigma_rr of one impact at the mean normal velocity");
+          h5.write("rms_velocity/sigma_rr_centre", nominal[1].sigma_rr_centre_Pa, "Pa",
+                   "residual sigma_rr of one impact at the rms normal velocity");
+          h5.set_attribute("mean_normal_velocity_m_s", mean_v);
+          h5.set_attribute("rms_normal_velocity_m_s", rms_v);
+          h5.close();
+
+          JsonObject s;
+          s.add("sample_impacts", static_cast<long long>(velocities.size()))
+            .add("mean_normal_velocity_m_s", mean_v)
+            .add("rms_normal_velocity_m_s", rms_v)
+            .add("max_normal_velocity_m_s", v_max)
+            .add("yield_onset_velocity_m_s", v_yield)
+            .add("averaged_peak_residual_stress_Pa", m_avg.peak_stress_Pa)
+            .add("averaged_depth_of_peak_m", m_avg.depth_of_peak_m)
+            .add("averaged_compressive_depth_m", m_avg.compressive_depth_m)
+            .add("averaged_compressive_integral_Pa_m", m_avg.compressive_integral_N_m)
+            .add("mean_velocity_peak_residual_stress_Pa", m_mean.peak_stress_Pa)
+            .add("mean_velocity_depth_of_peak_m", m_mean.depth_of_peak_m)
+            .add("mean_velocity_compressive_depth_m", m_mean.compressive_depth_m)
+            .add("mean_velocity_compressive_integral_Pa_m", m_mean.compressive_integral_N_m)
+            .add("rms_velocity_peak_residual_stress_Pa", m_rms.peak_stress_Pa)
+            .add("rms_velocity_depth_of_peak_m", m_rms.depth_of_peak_m)
+            .add("rms_velocity_compressive_depth_m", m_rms.compressive_depth_m)
+            .add("rms_velocity_compressive_integral_Pa_m", m_rms.compressive_integral_N_m)
+            .add("mean_vs_averaged_peak_relative_difference",
+                 relative_difference(m_mean.peak_stress_Pa, m_avg.peak_stress_Pa))
+            .add("mean_vs_averaged_compressive_depth_relative_difference",
+                 relative_difference(m_mean.compressive_depth_m, m_avg.compressive_depth_m))
+            .add("mean_vs_averaged_compressive_integral_relative_difference",
+                 relative_difference(m_mean.compressive_integral_N_m, m_avg.compressive_integral_N_m))
+            .add("rms_vs_averaged_peak_relative_difference",
+                 relative_difference(m_rms.peak_stress_Pa, m_avg.peak_stress_Pa))
+            .add("velocity_nodes", static_cast<long long>(node_v.size()))
+            .add("impact_model_runs", runner.computed)
+            .add("impact_model_runs_reused", runner.reused)
+            .add("tolerance", pp.tolerance)
+            .add("tolerance_met", tolerance_met)
+            .add("interpolation_relative_error", interpolation_error)
+            .add("sampling_relative_error", sampling_error)
+            .add("discretisation_relative_error", discretisation_error)
+            .add("estimated_relative_error", estimated_error)
+            .add("wall_time_s", wall)
+            .add("mpi_ranks", static_cast<long long>(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)))
+            .add_raw("units", "{\"_Pa\": \"pascal, compressive negative\", \"_m\": \"metre\", \"_m_s\": "
+                              "\"metre per second\", \"relative\": \"fraction\"}");
+          folder.write_text("summary.json", s.str() + "\n");
+
+          std::ostringstream md;
+          md.precision(4);
+          md << "# Residual stress: impact-averaged against nominal\n\n"
+             << "Impacts: " << velocities.size() << " from `" << impacts_source << "`; mean normal velocity "
+             << mean_v << " m/s, rms " << rms_v << " m/s, max " << v_max << " m/s.\n\n"
+             << "| profile | peak sigma_rr (MPa) | depth of peak (um) | compressive depth (um) | "
+                "compressive integral (kPa m) |\n|---|---|---|---|---|\n";
+          auto row = [&](const std::string &name, const ProfileMetrics &m) {
+            md << "| " << name << " | " << m.peak_stress_Pa / 1e6 << " | " << m.depth_of_peak_m * 1e6 << " | "
+               << m.compressive_depth_m * 1e6 << " | " << m.compressive_integral_N_m / 1e3 << " |\n";
+          };
+          row("averaged over the impacts", m_avg);
+          row("one impact at the mean velocity", m_mean);
+          row("one impact at the rms velocity", m_rms);
+          md << "\nThe mean-velocity model is off by "
+             << 100 * relative_difference(m_mean.peak_stress_Pa, m_avg.peak_stress_Pa) << " % on the peak, "
+             << 100 * relative_difference(m_mean.compressive_depth_m, m_avg.compressive_depth_m)
+             << " % on the compressive depth and "
+             << 100 * relative_difference(m_mean.compressive_integral_N_m, m_avg.compressive_integral_N_m)
+             << " % on the compressive integral.\n\n"
+             << "Error budget of the averaged peak (relative): interpolation " << interpolation_error
+             << ", sampling (2 sigma bootstrap) " << sampling_error << ", discretisation "
+             << discretisation_error << "; total " << estimated_error << " against a tolerance of "
+             << pp.tolerance << (tolerance_met ? "" : " (node budget exhausted: tolerance not met)") << ".\n\n"
+             << "Cost: " << runner.computed << " impact model runs (" << runner.reused << " reused), "
+             << node_v.size() << " velocity nodes, " << wall << " s wall time.\n";
+          folder.write_text("report.md", md.str());
+
+          if (pp.make_plots)
+            {
+              const std::string cmd = "/usr/bin/python3 '" USP_SOURCE_DIR "/scripts/plot_pipeline.py' '" +
+                                      folder.dir() + "' > '" + folder.path("plot.log") + "' 2>&1";
+              if (std::system(cmd.c_str()) != 0)
+                folder.log("warning: the plots could not be drawn (see " + folder.path("plot.log") + ")");
+            }
+        }
+
+      std::snprintf(line, sizeof(line),
+                    "pipeline: averaged peak sigma_rr %.1f MPa at %.1f um, compressive to %.1f um; mean-velocity "
+                    "model %.1f MPa (%+.1f %%); %d impact runs, estimated error %.2f %%",
+                    m_avg.peak_stress_Pa / 1e6, m_avg.depth_of_peak_m * 1e6, m_avg.compressive_depth_m * 1e6,
+                    m_mean.peak_stress_Pa / 1e6,
+                    100 * relative_difference(m_mean.peak_stress_Pa, m_avg.peak_stress_Pa), runner.computed,
+                    100 * estimated_error);
+      folder.log(line);
+
+      if (ctx.test_output && rank == 0)
+        {
+          std::printf("averaged_compressive_depth_m %.5e\n", m_avg.compressive_depth_m);
+          std::printf("averaged_peak_residual_stress_Pa %.5e\n", m_avg.peak_stress_Pa);
+          std::printf("mean_normal_velocity_m_s %.6f\n", mean_v);
+          std::printf("mean_velocity_peak_residual_stress_Pa %.5e\n", m_mean.peak_stress_Pa);
+          std::printf("rms_velocity_peak_residual_stress_Pa %.5e\n", m_rms.peak_stress_Pa);
+          std::printf("sample_impacts %zu\n", velocities.size());
+          std::printf("velocity_nodes %zu\n", node_v.size());
+        }
+      return 0;
+    }
+  } // namespace
+
+  Subcommand pipeline_subcommand()
+  {
+    Subcommand s;
+    s.name = "pipeline";
+    s.summary = "chamber to residual stress: the stress averaged over the simulated impacts against the "
+                "mean-velocity model";
+    s.description =
+      "Runs the chamber (or reads an impacts.h5), runs the impact model at velocity nodes chosen for the "
+      "impact distribution (adaptive, to the Tolerance), averages the residual stress profile over all "
+      "impacts and sets it beside one impact at the mean and at the rms normal velocity. Writes pipeline.h5, "
+      "summary.json, report.md and plots. Without FILE: the study's 5 g scene (45 shot of 3 mm 100Cr6, 30 s) "
+      "over an Al 2024-T351 sample.";
+    s.default_output = "pipeline-output";
+    s.default_scene = R"(# The default pipeline: the study's 5 g chamber (45 shot of 3 mm 100Cr6,
+# 85 x 36 x 45 mm, 50 um at 20 kHz, 30 s) over an Al 2024-T351 sample.
+set Random seed = 1
+subsection Pipeline
+  set Tolerance = 0.03
+end
+)";
+    s.declare = declare;
+    s.check = [](dealii::ParameterHandler &prm) { parse(prm); };
+    s.run = run_pipeline;
+    return s;
+  }
+} // namespace usp::coupling

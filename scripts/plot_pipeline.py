@@ -1,0 +1,78 @@
+#!/usr/bin/python3
+"""Plots of a `usp pipeline` run folder: the impact velocity distribution
+with the velocity nodes, the node profile family, and the impact-averaged
+residual stress profile (with its bootstrap band) against the single
+mean- and rms-velocity impacts.  Usage: plot_pipeline.py RUN_FOLDER"""
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+
+def main(folder):
+    with h5py.File(os.path.join(folder, "pipeline.h5"), "r") as f:
+        z = f["depth"][:] * 1e6
+        v = f["impacts/normal_velocity"][:]
+        nodes = f["nodes/velocity"][:]
+        family = f["nodes/sigma_rr_centre"][:] / 1e6
+        avg = f["averaged/sigma_rr_centre"][:] / 1e6
+        low = f["averaged/sigma_rr_centre_band_low"][:] / 1e6
+        high = f["averaged/sigma_rr_centre_band_high"][:] / 1e6
+        mean = f["mean_velocity/sigma_rr_centre"][:] / 1e6
+        rms = f["rms_velocity/sigma_rr_centre"][:] / 1e6
+        vmean = f.attrs["mean_normal_velocity_m_s"]
+        vrms = f.attrs["rms_normal_velocity_m_s"]
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    bins = np.arange(0, v.max() + 0.13, 0.13)
+    ax.hist(v, bins=bins, weights=np.full(v.size, 100.0 / v.size), color="0.7", label="sample impacts")
+    for k, x in enumerate(nodes):
+        ax.axvline(x, color="C3", lw=0.8, label="velocity nodes" if k == 0 else None)
+    ax.axvline(vmean, color="C0", ls="--", label=f"mean {vmean:.2f} m/s")
+    ax.axvline(vrms, color="C2", ls=":", label=f"rms {vrms:.2f} m/s")
+    ax.set_xlabel("normal impact velocity (m/s)")
+    ax.set_ylabel("impacts per 0.13 m/s bin (%)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "pipeline_velocity_nodes.png"), dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 5))
+    cmap = plt.get_cmap("viridis")
+    for k, x in enumerate(nodes):
+        ax.plot(family[k], z, color=cmap(x / nodes.max()), lw=1)
+    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, nodes.max()))
+    fig.colorbar(sm, ax=ax, label="impact velocity (m/s)")
+    ax.invert_yaxis()
+    ax.axvline(0, color="k", lw=0.5)
+    ax.set_xlabel("residual sigma_rr on the axis (MPa)")
+    ax.set_ylabel("depth (um)")
+    ax.set_title("profiles at the velocity nodes")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "pipeline_profile_family.png"), dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 5))
+    ax.fill_betweenx(z, low, high, color="C3", alpha=0.3, label="bootstrap 95 % band")
+    ax.plot(avg, z, color="C3", lw=2, label="averaged over the impacts")
+    ax.plot(mean, z, color="C0", ls="--", label=f"one impact at the mean velocity ({vmean:.2f} m/s)")
+    ax.plot(rms, z, color="C2", ls=":", label=f"one impact at the rms velocity ({vrms:.2f} m/s)")
+    ax.invert_yaxis()
+    ax.axvline(0, color="k", lw=0.5)
+    ax.set_xlabel("residual sigma_rr on the axis (MPa)")
+    ax.set_ylabel("depth (um)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "pipeline_averaged_profile.png"), dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])
