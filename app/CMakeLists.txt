@@ -11,3 +11,5 @@ add_executable(usp main.cc)
 target_link_libraries(usp PRIVATE usp_cli usp_coupling usp_impact_fe)
 usp_deal_ii_target(usp)
 target_compile_options(usp PRIVATE ${USP_WARNINGS})
+# build/usp: the one executable, where the README says it is.
+set_target_properties(usp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,34 @@
+usp_add_gtest(test_pipeline_math unit SOURCES test_pipeline_math.cc LIBS usp_coupling)
+
+# End to end: a small scene through every stage, then the average is
+# recomputed independently from what pipeline.h5 holds.
+set(_dir ${CMAKE_CURRENT_BINARY_DIR}/end_to_end)
+add_test(NAME pipeline.end_to_end
+  COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
+    $<TARGET_FILE:usp> pipeline ${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm -o ${_dir} --quiet)
+set_tests_properties(pipeline.end_to_end PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_SETUP pipeline_run)
+
+add_executable(check_pipeline_average check_pipeline_average.cc)
+target_link_libraries(check_pipeline_average PRIVATE usp_common GTest::gtest)
+add_test(NAME pipeline.average_check COMMAND check_pipeline_average ${_dir})
+set_tests_properties(pipeline.average_check PROPERTIES LABELS pipeline TIMEOUT 60 FIXTURES_REQUIRED pipeline_run)
+
+# Restart: the killed-and-resumed run reuses the finished nodes and gives
+# the same summary (the end-to-end run is the reference).
+add_test(NAME pipeline.restart
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/restart
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.cmake)
+set_tests_properties(pipeline.restart PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
+
+# Two MPI ranks share the node runs and give the serial result.
+find_program(USP_MPIEXEC NAMES mpirun mpiexec)
+if(USP_MPIEXEC)
+  add_test(NAME pipeline.mpi_two_ranks
+    COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DMPIEXEC=${USP_MPIEXEC}
+      -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+      -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/mpi2
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.cmake)
+  set_tests_properties(pipeline.mpi_two_ranks PROPERTIES LABELS pipeline TIMEOUT 900
+    FIXTURES_REQUIRED pipeline_run PROCESSORS 2)
+endif()

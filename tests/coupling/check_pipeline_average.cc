@@ -1,0 +1,69 @@
+// Reads a pipeline run folder and recomputes the impact-averaged profile
+// independently of the pipeline's code: each impact's profile is
+// interpolated from the two node profiles around its velocity, then the
+// profiles are averaged. Must match averaged/sigma_rr_centre.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "common/hdf5_file.h"
+
+static std::string run_folder;
+
+TEST(PipelineOutput, AverageRecomputedFromNodeProfiles)
+{
+  usp::H5Reader r(run_folder + "/pipeline.h5");
+  const auto v = r.read("impacts/normal_velocity");
+  const auto nodes = r.read("nodes/velocity");
+  std::size_t K, J;
+  const auto profiles = r.read_matrix("nodes/sigma_rr_centre", K, J);
+  const auto averaged = r.read("averaged/sigma_rr_centre");
+  ASSERT_EQ(K, nodes.size());
+  ASSERT_EQ(J, averaged.size());
+  ASSERT_GE(K, 2u);
+  ASSERT_FALSE(v.empty());
+  EXPECT_TRUE(std::is_sorted(nodes.begin(), nodes.end()));
+
+  std::vector<double> mean(J, 0.0);
+  for (const double x : v)
+    {
+      // Clamp to the node range, then linear interpolation.
+      const double c = std::min(std::max(x, nodes.front()), nodes.back());
+      std::size_t k = 0;
+      while (k + 2 < K && nodes[k + 1] < c)
+        ++k;
+      const double t = (c - nodes[k]) / (nodes[k + 1] - nodes[k]);
+      for (std::size_t j = 0; j < J; ++j)
+        mean[j] += ((1 - t) * profiles[k * J + j] + t * profiles[(k + 1) * J + j]) / v.size();
+    }
+  double scale = 0;
+  for (const double s : averaged)
+    scale = std::max(scale, std::abs(s));
+  ASSERT_GT(scale, 1e6) << "the averaged profile carries no residual stress at all";
+  for (std::size_t j = 0; j < J; ++j)
+    EXPECT_NEAR(averaged[j], mean[j], 1e-9 * scale) << "depth index " << j;
+
+  // The weights stored beside the nodes give the same average.
+  const auto w = r.read("nodes/weight");
+  for (std::size_t j = 0; j < J; ++j)
+    {
+      double s = 0;
+      for (std::size_t k = 0; k < K; ++k)
+        s += w[k] * profiles[k * J + j];
+      EXPECT_NEAR(s, averaged[j], 1e-9 * scale);
+    }
+}
+
+int main(int argc, char **argv)
+{
+  ::testing::InitGoogleTest(&argc, argv);
+  if (argc < 2)
+    {
+      std::fprintf(stderr, "usage: %s RUN_FOLDER\n", argv[0]);
+      return 2;
+    }
+  run_folder = argv[1];
+  return RUN_ALL_TESTS();
+}
