@@ -26,10 +26,10 @@ namespace usp::app
       std::string seed;
       std::string restart_dir;
       std::string print_format; // non-empty: --print-parameters
-      bool validate = false;
+      bool validate    = false;
       bool test_output = false;
-      bool quiet = false;
-      bool help = false;
+      bool quiet       = false;
+      bool help        = false;
     };
 
     const char *common_options = R"(Options:
@@ -81,8 +81,10 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
       if (!std::filesystem::is_directory(dir))
         throw InputError("usp report: '" + dir + "' is not a folder");
       int drawn = 0;
-      for (const auto &[file, script] : std::vector<std::pair<std::string, std::string>>{
-             {"impacts.h5", "plot_chamber.py"}, {"impact.h5", "plot_impact.py"}, {"pipeline.h5", "plot_pipeline.py"}})
+      for (const auto &[file, script] :
+           std::vector<std::pair<std::string, std::string>>{{"impacts.h5", "plot_chamber.py"},
+                                                            {"impact.h5", "plot_impact.py"},
+                                                            {"pipeline.h5", "plot_pipeline.py"}})
         if (file_exists(dir + "/" + file))
           {
             const std::string command =
@@ -109,7 +111,9 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
         }
 
       dealii::ParameterHandler prm;
-      prm.declare_entry("Random seed", "1", dealii::Patterns::Integer(0),
+      prm.declare_entry("Random seed",
+                        "1",
+                        dealii::Patterns::Integer(0),
                         "Seed of the random number generator (every random draw of the run derives from it; "
                         "the same seed gives the same numbers). Unitless, integer >= 0.");
       sub.declare(prm);
@@ -120,7 +124,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
           return 0;
         }
 
-      const std::string source = o.input_file.empty() ? "the default scene of 'usp " + sub.name + "'" : o.input_file;
+      const std::string source =
+        o.input_file.empty() ? "the default scene of 'usp " + sub.name + "'" : o.input_file;
       const std::string text = o.input_file.empty() ? sub.default_scene : read_file(o.input_file);
       parse_parameters(prm, text, source);
       for (const auto &s : o.sets)
@@ -141,8 +146,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
           return 0;
         }
 
-      const unsigned rank = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
-      const std::string dir = !o.output_dir.empty() ? o.output_dir
+      const unsigned rank   = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+      const std::string dir = !o.output_dir.empty()    ? o.output_dir
                               : !o.restart_dir.empty() ? o.restart_dir
                                                        : sub.default_output;
       // Only rank 0 writes the records of the run; other ranks log to
@@ -167,21 +172,22 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
 
       RunContext ctx{folder, prm};
       ctx.seed = static_cast<std::uint64_t>(prm.get_integer("Random seed"));
-      ctx.provenance.version = std::string(USP_VERSION) + " (" + USP_GIT_REVISION + ", " + USP_BUILD_TYPE + ")";
+      ctx.provenance.version =
+        std::string(USP_VERSION) + " (" + USP_GIT_REVISION + ", " + USP_BUILD_TYPE + ")";
       ctx.provenance.command_line = command_line;
-      ctx.provenance.date = iso_date_utc();
-      ctx.provenance.parameters = json;
-      ctx.provenance.seed = ctx.seed;
-      ctx.test_output = o.test_output;
-      ctx.restart_dir = o.restart_dir;
-      ctx.input_file = o.input_file;
+      ctx.provenance.date         = iso_date_utc();
+      ctx.provenance.parameters   = json;
+      ctx.provenance.seed         = ctx.seed;
+      ctx.test_output             = o.test_output;
+      ctx.restart_dir             = o.restart_dir;
+      ctx.input_file              = o.input_file;
       folder.log_file_only("# " + command_line);
-      folder.log_file_only("# usp " + ctx.provenance.version + ", " + ctx.provenance.date +
-                           ", seed " + std::to_string(ctx.seed));
+      folder.log_file_only("# usp " + ctx.provenance.version + ", " + ctx.provenance.date + ", seed " +
+                           std::to_string(ctx.seed));
       folder.log("usp " + sub.name + ": " + source + " -> " + dir + "/");
       const int rc = sub.run(ctx);
-      folder.log("usp " + sub.name + ": done in " + std::to_string(folder.elapsed_seconds()) + " s, results in " +
-                 dir + "/");
+      folder.log("usp " + sub.name + ": done in " + std::to_string(folder.elapsed_seconds()) +
+                 " s, results in " + dir + "/");
       return rc;
     }
   } // namespace
@@ -231,7 +237,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
         for (std::size_t i = 1; i < args.size(); ++i)
           {
             const std::string &a = args[i];
-            auto value = [&](const std::string &what) -> std::string {
+            auto value           = [&](const std::string &what) -> std::string {
               if (i + 1 >= args.size())
                 throw InputError("option " + a + " needs " + what);
               return args[++i];

@@ -10,7 +10,9 @@
 int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  return usp::app::run_command_line(argc, argv,
-                                    {usp::coupling::chamber_subcommand(), usp::impact_fe::impact_subcommand(),
+  return usp::app::run_command_line(argc,
+                                    argv,
+                                    {usp::coupling::chamber_subcommand(),
+                                     usp::impact_fe::impact_subcommand(),
                                      usp::coupling::pipeline_subcommand()});
 }

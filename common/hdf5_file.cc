@@ -1,9 +1,8 @@
 #include "common/hdf5_file.h"
 
-#include <hdf5.h>
-
 #include <cstdio>
 #include <filesystem>
+#include <hdf5.h>
 #include <stdexcept>
 
 #include "common/errors.h"
@@ -59,15 +58,15 @@ namespace usp
 
   struct H5Writer::Series
   {
-    hid_t dataset = -1;
-    bool integer = false;
+    hid_t dataset   = -1;
+    bool integer    = false;
     hsize_t written = 0;
     std::vector<double> buffer;
     std::vector<std::int64_t> int_buffer;
   };
 
   H5Writer::H5Writer(const std::string &path)
-    : final_path(path)
+      : final_path(path)
   {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // we report errors ourselves
     file = H5Fcreate((path + ".part").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
@@ -124,12 +123,19 @@ namespace usp
 
   namespace
   {
-    void write_dataset(hid_t file, const std::string &name, const void *data, hid_t type, int rank,
-                       const hsize_t *dims, const std::string &units, const std::string &description)
+    void write_dataset(hid_t file,
+                       const std::string &name,
+                       const void *data,
+                       hid_t type,
+                       int rank,
+                       const hsize_t *dims,
+                       const std::string &units,
+                       const std::string &description)
     {
       const hid_t space = H5Screate_simple(rank, dims, nullptr);
-      const hid_t dataset = check_id(
-        H5Dcreate2(file, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create " + name);
+      const hid_t dataset =
+        check_id(H5Dcreate2(file, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                 "create " + name);
       if (dims[0] > 0)
         check(H5Dwrite(dataset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write " + name);
       string_attribute(dataset, "units", units);
@@ -139,7 +145,9 @@ namespace usp
     }
   } // namespace
 
-  void H5Writer::write(const std::string &name, const std::vector<double> &data, const std::string &units,
+  void H5Writer::write(const std::string &name,
+                       const std::vector<double> &data,
+                       const std::string &units,
                        const std::string &description)
   {
     open_parent(name);
@@ -147,7 +155,9 @@ namespace usp
     write_dataset(file, name, data.data(), H5T_NATIVE_DOUBLE, 1, dims, units, description);
   }
 
-  void H5Writer::write(const std::string &name, const std::vector<std::int64_t> &data, const std::string &units,
+  void H5Writer::write(const std::string &name,
+                       const std::vector<std::int64_t> &data,
+                       const std::string &units,
                        const std::string &description)
   {
     open_parent(name);
@@ -155,8 +165,12 @@ namespace usp
     write_dataset(file, name, data.data(), H5T_NATIVE_INT64, 1, dims, units, description);
   }
 
-  void H5Writer::write_matrix(const std::string &name, const std::vector<double> &data, std::size_t rows,
-                              std::size_t cols, const std::string &units, const std::string &description)
+  void H5Writer::write_matrix(const std::string &name,
+                              const std::vector<double> &data,
+                              std::size_t rows,
+                              std::size_t cols,
+                              const std::string &units,
+                              const std::string &description)
   {
     if (data.size() != rows * cols)
       throw std::logic_error("write_matrix " + name + ": size mismatch");
@@ -165,14 +179,16 @@ namespace usp
     write_dataset(file, name, data.data(), H5T_NATIVE_DOUBLE, 2, dims, units, description);
   }
 
-  void H5Writer::write_string(const std::string &name, const std::string &text, const std::string &description)
+  void
+    H5Writer::write_string(const std::string &name, const std::string &text, const std::string &description)
   {
     open_parent(name);
     const hid_t type = H5Tcopy(H5T_C_S1);
     H5Tset_size(type, text.empty() ? 1 : text.size());
     const hid_t space = H5Screate(H5S_SCALAR);
-    const hid_t dataset = check_id(
-      H5Dcreate2(file, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create " + name);
+    const hid_t dataset =
+      check_id(H5Dcreate2(file, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+               "create " + name);
     check(H5Dwrite(dataset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.empty() ? "" : text.c_str()),
           "write " + name);
     string_attribute(dataset, "units", "");
@@ -182,7 +198,9 @@ namespace usp
     H5Tclose(type);
   }
 
-  void H5Writer::create_series(const std::string &name, const std::string &units, const std::string &description,
+  void H5Writer::create_series(const std::string &name,
+                               const std::string &units,
+                               const std::string &description,
                                bool integer)
   {
     open_parent(name);
@@ -191,10 +209,15 @@ namespace usp
     const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_chunk(plist, 1, chunk);
     H5Pset_deflate(plist, 4);
-    auto s = std::make_unique<Series>();
+    auto s     = std::make_unique<Series>();
     s->integer = integer;
-    s->dataset = check_id(H5Dcreate2(file, name.c_str(), integer ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, space,
-                                     H5P_DEFAULT, plist, H5P_DEFAULT),
+    s->dataset = check_id(H5Dcreate2(file,
+                                     name.c_str(),
+                                     integer ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE,
+                                     space,
+                                     H5P_DEFAULT,
+                                     plist,
+                                     H5P_DEFAULT),
                           "create series " + name);
     string_attribute(s->dataset, "units", units);
     string_attribute(s->dataset, "description", description);
@@ -238,13 +261,14 @@ namespace usp
           continue;
         const hsize_t new_size[1] = {s->written + n};
         check(H5Dset_extent(s->dataset, new_size), "extend " + name);
-        const hid_t filespace = H5Dget_space(s->dataset);
+        const hid_t filespace  = H5Dget_space(s->dataset);
         const hsize_t start[1] = {s->written}, count[1] = {n};
         H5Sselect_hyperslab(filespace, H5S_SELECT_SET, start, nullptr, count, nullptr);
         const hid_t memspace = H5Screate_simple(1, count, nullptr);
         if (s->integer)
-          check(H5Dwrite(s->dataset, H5T_NATIVE_INT64, memspace, filespace, H5P_DEFAULT, s->int_buffer.data()),
-                "append " + name);
+          check(
+            H5Dwrite(s->dataset, H5T_NATIVE_INT64, memspace, filespace, H5P_DEFAULT, s->int_buffer.data()),
+            "append " + name);
         else
           check(H5Dwrite(s->dataset, H5T_NATIVE_DOUBLE, memspace, filespace, H5P_DEFAULT, s->buffer.data()),
                 "append " + name);
@@ -275,7 +299,7 @@ namespace usp
 
   // ---------------------------------------------------------------------
   H5Reader::H5Reader(const std::string &path)
-    : file_path(path)
+      : file_path(path)
   {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     if (!std::filesystem::exists(path))
@@ -306,15 +330,19 @@ namespace usp
   namespace
   {
     template <typename T>
-    std::vector<T> read_any(hid_t file, const std::string &path, const std::string &name, hid_t type,
-                            std::size_t &rows, std::size_t &cols)
+    std::vector<T> read_any(hid_t file,
+                            const std::string &path,
+                            const std::string &name,
+                            hid_t type,
+                            std::size_t &rows,
+                            std::size_t &cols)
     {
       const hid_t dataset = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
       if (dataset < 0)
         throw InputError("'" + path + "' has no dataset '" + name + "'");
       const hid_t space = H5Dget_space(dataset);
-      const int rank = H5Sget_simple_extent_ndims(space);
-      hsize_t dims[2] = {0, 1};
+      const int rank    = H5Sget_simple_extent_ndims(space);
+      hsize_t dims[2]   = {0, 1};
       if (rank < 1 || rank > 2)
         throw InputError("'" + path + "': dataset '" + name + "' is not 1-D or 2-D");
       H5Sget_simple_extent_dims(space, dims, nullptr);
@@ -349,7 +377,8 @@ namespace usp
     return read_any<std::int64_t>(file, file_path, name, H5T_NATIVE_INT64, r, c);
   }
 
-  std::vector<double> H5Reader::read_matrix(const std::string &name, std::size_t &rows, std::size_t &cols) const
+  std::vector<double>
+    H5Reader::read_matrix(const std::string &name, std::size_t &rows, std::size_t &cols) const
   {
     return read_any<double>(file, file_path, name, H5T_NATIVE_DOUBLE, rows, cols);
   }
@@ -371,7 +400,7 @@ namespace usp
   {
     if (object != "/" && !has(object))
       return false;
-    const hid_t obj = open_attribute_owner(file, file_path, object);
+    const hid_t obj   = open_attribute_owner(file, file_path, object);
     const bool exists = H5Aexists(obj, name.c_str()) > 0;
     H5Oclose(obj);
     return exists;
@@ -379,7 +408,7 @@ namespace usp
 
   std::string H5Reader::attribute(const std::string &name, const std::string &object) const
   {
-    const hid_t obj = open_attribute_owner(file, file_path, object);
+    const hid_t obj  = open_attribute_owner(file, file_path, object);
     const hid_t attr = H5Aopen(obj, name.c_str(), H5P_DEFAULT);
     if (attr < 0)
       {
@@ -410,7 +439,7 @@ namespace usp
 
   double H5Reader::attribute_double(const std::string &name, const std::string &object) const
   {
-    const hid_t obj = open_attribute_owner(file, file_path, object);
+    const hid_t obj  = open_attribute_owner(file, file_path, object);
     const hid_t attr = H5Aopen(obj, name.c_str(), H5P_DEFAULT);
     if (attr < 0)
       {

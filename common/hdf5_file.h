@@ -20,7 +20,7 @@ namespace usp
     /// Creates PATH.part (truncating), renamed to PATH by close().
     explicit H5Writer(const std::string &path);
     ~H5Writer(); // closes (and renames) if close() was not called
-    H5Writer(const H5Writer &) = delete;
+    H5Writer(const H5Writer &)            = delete;
     H5Writer &operator=(const H5Writer &) = delete;
 
     void set_attribute(const std::string &name, const std::string &value);
@@ -30,18 +30,28 @@ namespace usp
     void set_attribute(const std::string &object, const std::string &name, const std::string &value);
 
     /// Creates intermediate groups of "a/b/c" as needed.
-    void write(const std::string &name, const std::vector<double> &data, const std::string &units,
+    void write(const std::string &name,
+               const std::vector<double> &data,
+               const std::string &units,
                const std::string &description);
-    void write(const std::string &name, const std::vector<std::int64_t> &data, const std::string &units,
+    void write(const std::string &name,
+               const std::vector<std::int64_t> &data,
+               const std::string &units,
                const std::string &description);
     /// Row-major matrix rows x cols.
-    void write_matrix(const std::string &name, const std::vector<double> &data, std::size_t rows,
-                      std::size_t cols, const std::string &units, const std::string &description);
+    void write_matrix(const std::string &name,
+                      const std::vector<double> &data,
+                      std::size_t rows,
+                      std::size_t cols,
+                      const std::string &units,
+                      const std::string &description);
     void write_string(const std::string &name, const std::string &text, const std::string &description);
 
     /// Appendable 1-D series (chunked, unlimited). Values are buffered in
     /// memory and written at flush().
-    void create_series(const std::string &name, const std::string &units, const std::string &description,
+    void create_series(const std::string &name,
+                       const std::string &units,
+                       const std::string &description,
                        bool integer = false);
     void append(const std::string &series, double value);
     void append(const std::string &series, std::int64_t value);
@@ -49,7 +59,10 @@ namespace usp
 
     void flush();
     void close();
-    const std::string &path() const { return final_path; }
+    const std::string &path() const
+    {
+      return final_path;
+    }
 
   private:
     struct Series;
@@ -65,7 +78,7 @@ namespace usp
     /// Throws InputError naming the file if it is missing or not HDF5.
     explicit H5Reader(const std::string &path);
     ~H5Reader();
-    H5Reader(const H5Reader &) = delete;
+    H5Reader(const H5Reader &)            = delete;
     H5Reader &operator=(const H5Reader &) = delete;
 
     bool has(const std::string &name) const;

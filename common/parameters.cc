@@ -26,9 +26,9 @@ namespace usp
     // on one line.
     std::string essence(const std::exception &e)
     {
-      std::string text = e.what();
+      std::string text      = e.what();
       const std::string key = "Additional information:";
-      const auto pos = text.find(key);
+      const auto pos        = text.find(key);
       if (pos != std::string::npos)
         text = text.substr(pos + key.size());
       const auto stack = text.find("Stacktrace:");
@@ -85,7 +85,7 @@ namespace usp
 
   std::string enter_path(dealii::ParameterHandler &prm, const std::string &path, int &depth)
   {
-    depth = 0;
+    depth            = 0;
     std::string rest = path;
     for (std::size_t slash; (slash = rest.find('/')) != std::string::npos; rest = rest.substr(slash + 1))
       {
@@ -100,7 +100,7 @@ namespace usp
     const auto eq = assignment.find('=');
     if (eq == std::string::npos)
       throw InputError("--set '" + assignment + "': expected \"Section/Entry=value\"");
-    const std::string path = trim(assignment.substr(0, eq));
+    const std::string path  = trim(assignment.substr(0, eq));
     const std::string value = trim(assignment.substr(eq + 1));
 
     // Check the subsections exist before entering them: deal.II would

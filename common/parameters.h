@@ -45,17 +45,17 @@ namespace usp
     dealii::ParameterHandler &prm; // parsed and checked
     std::uint64_t seed = 0;        // "Random seed", after --seed
     Provenance provenance;
-    bool test_output = false;      // print the short fixed-precision summary on stdout
-    std::string restart_dir;       // --restart DIR (empty: fresh run)
-    std::string input_file;        // empty: the embedded default scene
+    bool test_output = false; // print the short fixed-precision summary on stdout
+    std::string restart_dir;  // --restart DIR (empty: fresh run)
+    std::string input_file;   // empty: the embedded default scene
   };
 
   struct Subcommand
   {
     std::string name;
-    std::string summary;       // one line for `usp --help`
-    std::string description;   // a paragraph for `usp NAME --help`
-    std::string default_scene; // prm text run when no FILE is given
+    std::string summary;        // one line for `usp --help`
+    std::string description;    // a paragraph for `usp NAME --help`
+    std::string default_scene;  // prm text run when no FILE is given
     std::string default_output; // default output folder name
     /// Declares every entry (must include a top-level "Random seed").
     std::function<void(dealii::ParameterHandler &)> declare;

@@ -50,9 +50,9 @@ namespace usp
   }
 
   RunFolder::RunFolder(const std::string &dir, bool quiet)
-    : directory(dir)
-    , is_quiet(quiet)
-    , start(std::chrono::steady_clock::now())
+      : directory(dir)
+      , is_quiet(quiet)
+      , start(std::chrono::steady_clock::now())
   {
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -86,15 +86,18 @@ namespace usp
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
-  Progress::Progress(RunFolder *folder, const std::string &what, double total, const std::string &unit,
+  Progress::Progress(RunFolder *folder,
+                     const std::string &what,
+                     double total,
+                     const std::string &unit,
                      double interval_s)
-    : folder(folder)
-    , what(what)
-    , unit(unit)
-    , total(total)
-    , interval(interval_s)
-    , start(std::chrono::steady_clock::now())
-    , last(start)
+      : folder(folder)
+      , what(what)
+      , unit(unit)
+      , total(total)
+      , interval(interval_s)
+      , start(std::chrono::steady_clock::now())
+      , last(start)
   {}
 
   void Progress::update(double done)
@@ -102,14 +105,22 @@ namespace usp
     const auto now = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(now - last).count() < interval)
       return;
-    last = now;
+    last                 = now;
     const double elapsed = std::chrono::duration<double>(now - start).count();
-    const double rate = elapsed > 0 ? done / elapsed : 0;
-    const double eta = rate > 0 ? (total - done) / rate : 0;
+    const double rate    = elapsed > 0 ? done / elapsed : 0;
+    const double eta     = rate > 0 ? (total - done) / rate : 0;
     char line[256];
-    std::snprintf(line, sizeof(line), "%s: %5.1f %% (%.4g of %.4g %s, %.3g %s per wall s, ETA %.0f s)",
-                  what.c_str(), total > 0 ? 100.0 * done / total : 0.0, done, total, unit.c_str(), rate,
-                  unit.c_str(), eta);
+    std::snprintf(line,
+                  sizeof(line),
+                  "%s: %5.1f %% (%.4g of %.4g %s, %.3g %s per wall s, ETA %.0f s)",
+                  what.c_str(),
+                  total > 0 ? 100.0 * done / total : 0.0,
+                  done,
+                  total,
+                  unit.c_str(),
+                  rate,
+                  unit.c_str(),
+                  eta);
     if (folder)
       {
         folder->log_file_only(line);
@@ -136,7 +147,8 @@ namespace usp
 
   void write_provenance(H5Writer &file, const Provenance &p)
   {
-    file.set_attribute("usp_version", p.version.empty() ? std::string(USP_VERSION " (" USP_GIT_REVISION ")") : p.version);
+    file.set_attribute("usp_version",
+                       p.version.empty() ? std::string(USP_VERSION " (" USP_GIT_REVISION ")") : p.version);
     file.set_attribute("command_line", p.command_line);
     file.set_attribute("date", p.date.empty() ? iso_date_utc() : p.date);
     file.set_attribute("parameters", p.parameters);

@@ -19,8 +19,14 @@ namespace usp
     /// quiet: only the log file, nothing on the screen.
     explicit RunFolder(const std::string &dir, bool quiet = false);
 
-    const std::string &dir() const { return directory; }
-    std::string path(const std::string &file) const { return directory + "/" + file; }
+    const std::string &dir() const
+    {
+      return directory;
+    }
+    std::string path(const std::string &file) const
+    {
+      return directory + "/" + file;
+    }
 
     /// Screen and log.txt. Each call writes one line (a newline is added).
     void log(const std::string &line);
@@ -30,7 +36,10 @@ namespace usp
     /// Writes DIR/NAME atomically.
     void write_text(const std::string &name, const std::string &content) const;
 
-    bool quiet() const { return is_quiet; }
+    bool quiet() const
+    {
+      return is_quiet;
+    }
     double elapsed_seconds() const;
 
   private:
@@ -51,7 +60,10 @@ namespace usp
   class Progress
   {
   public:
-    Progress(RunFolder *folder, const std::string &what, double total, const std::string &unit,
+    Progress(RunFolder *folder,
+             const std::string &what,
+             double total,
+             const std::string &unit,
              double interval_s = 2.0);
     void update(double done);
     void finish();

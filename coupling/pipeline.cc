@@ -35,8 +35,8 @@ namespace usp::coupling
     const auto peak = std::min_element(s.begin(), s.end()) - s.begin();
     if (s[peak] >= 0)
       return m;
-    m.peak_stress_Pa = s[peak];
-    m.depth_of_peak_m = z[peak];
+    m.peak_stress_Pa      = s[peak];
+    m.depth_of_peak_m     = z[peak];
     m.compressive_depth_m = z.back();
     for (std::size_t i = peak; i + 1 < s.size(); ++i)
       if (s[i] < 0 && s[i + 1] >= 0)
@@ -96,41 +96,55 @@ namespace usp::coupling
     struct PipelineParameters
     {
       std::string impacts_file;
-      double tolerance = 0.03;
-      int initial_nodes = 5;
-      int maximum_nodes = 24;
-      int bootstrap_samples = 200;
+      double tolerance          = 0.03;
+      int initial_nodes         = 5;
+      int maximum_nodes         = 24;
+      int bootstrap_samples     = 200;
       bool discretisation_check = true;
-      bool make_plots = true;
+      bool make_plots           = true;
     };
 
     void declare(dealii::ParameterHandler &prm)
     {
       using namespace dealii;
       prm.enter_subsection("Pipeline");
-      prm.declare_entry("Impacts file", "", Patterns::Anything(),
+      prm.declare_entry("Impacts file",
+                        "",
+                        Patterns::Anything(),
                         "An impacts.h5 written by `usp chamber`, used instead of running the Chamber section "
                         "(its normal velocities are read; the Chamber section is then ignored). Empty: run "
                         "the chamber.");
-      prm.declare_entry("Tolerance", "0.03", Patterns::Double(1e-4, 0.5),
+      prm.declare_entry("Tolerance",
+                        "0.03",
+                        Patterns::Double(1e-4, 0.5),
                         "Target relative error of the interpolated residual stress profile between velocity "
                         "nodes, relative to the largest |sigma_rr| of all nodes. A node is added where the "
                         "profile computed at an interval's midpoint differs from the interpolation by more. "
                         "Unitless, in [1e-4, 0.5].");
-      prm.declare_entry("Initial nodes", "5", Patterns::Integer(2, 50),
+      prm.declare_entry("Initial nodes",
+                        "5",
+                        Patterns::Integer(2, 50),
                         "Velocity nodes placed at quantiles of the impact velocity distribution before the "
                         "adaptive refinement (the lowest at the 1 % quantile, the highest at the largest "
                         "recorded velocity). Integer in [2, 50].");
-      prm.declare_entry("Maximum nodes", "24", Patterns::Integer(2, 400),
+      prm.declare_entry("Maximum nodes",
+                        "24",
+                        Patterns::Integer(2, 400),
                         "Largest number of impact model runs at velocity nodes (the refinement stops there "
                         "and the run reports the tolerance as not met). Integer in [2, 400].");
-      prm.declare_entry("Bootstrap samples", "200", Patterns::Integer(0, 100000),
+      prm.declare_entry("Bootstrap samples",
+                        "200",
+                        Patterns::Integer(0, 100000),
                         "Bootstrap resamples of the impacts for the sampling error of the averaged profile "
                         "(0: none). Integer in [0, 100000].");
-      prm.declare_entry("Discretisation check", "true", Patterns::Bool(),
+      prm.declare_entry("Discretisation check",
+                        "true",
+                        Patterns::Bool(),
                         "Run the mean-velocity impact once more with the mesh refined once, and report the "
                         "change of the peak residual stress as the impact model's discretisation error.");
-      prm.declare_entry("Make plots", "true", Patterns::Bool(),
+      prm.declare_entry("Make plots",
+                        "true",
+                        Patterns::Bool(),
                         "Draw the PNG plots with /usr/bin/python3 (matplotlib, h5py).");
       prm.leave_subsection();
       prm.enter_subsection("Chamber");
@@ -152,18 +166,18 @@ namespace usp::coupling
     {
       AllParameters a;
       prm.enter_subsection("Pipeline");
-      a.pipeline.impacts_file = prm.get("Impacts file");
-      a.pipeline.tolerance = prm.get_double("Tolerance");
-      a.pipeline.initial_nodes = prm.get_integer("Initial nodes");
-      a.pipeline.maximum_nodes = prm.get_integer("Maximum nodes");
-      a.pipeline.bootstrap_samples = prm.get_integer("Bootstrap samples");
+      a.pipeline.impacts_file         = prm.get("Impacts file");
+      a.pipeline.tolerance            = prm.get_double("Tolerance");
+      a.pipeline.initial_nodes        = prm.get_integer("Initial nodes");
+      a.pipeline.maximum_nodes        = prm.get_integer("Maximum nodes");
+      a.pipeline.bootstrap_samples    = prm.get_integer("Bootstrap samples");
       a.pipeline.discretisation_check = prm.get_bool("Discretisation check");
-      a.pipeline.make_plots = prm.get_bool("Make plots");
+      a.pipeline.make_plots           = prm.get_bool("Make plots");
       prm.leave_subsection();
       if (a.pipeline.maximum_nodes < a.pipeline.initial_nodes)
-        throw InputError("entry 'Pipeline/Maximum nodes' = " + std::to_string(a.pipeline.maximum_nodes) +
-                         ": must be at least 'Pipeline/Initial nodes' = " +
-                         std::to_string(a.pipeline.initial_nodes));
+        throw InputError(
+          "entry 'Pipeline/Maximum nodes' = " + std::to_string(a.pipeline.maximum_nodes) +
+          ": must be at least 'Pipeline/Initial nodes' = " + std::to_string(a.pipeline.initial_nodes));
       if (!a.pipeline.impacts_file.empty() && !file_exists(a.pipeline.impacts_file))
         throw InputError("entry 'Pipeline/Impacts file': the file '" + a.pipeline.impacts_file +
                          "' does not exist");
@@ -204,14 +218,15 @@ namespace usp::coupling
       s.precision(17);
       const auto &t = p.target;
       s << p.diameter_m << ' ' << p.density_kg_m3 << ' ' << p.rigid << ' ' << p.shot_youngs_modulus_Pa << ' '
-        << p.shot_poisson_ratio << ' ' << t.name << ' ' << t.youngs_modulus_Pa << ' ' << t.poisson_ratio << ' '
-        << t.density_kg_m3 << ' ' << static_cast<int>(t.law) << ' ' << t.yield_stress_Pa << ' '
-        << t.hardening_modulus_Pa << ' ' << t.voce_saturation_Pa << ' ' << t.voce_rate << ' ' << t.jc_A_Pa << ' '
-        << t.jc_B_Pa << ' ' << t.jc_n << ' ' << t.jc_C << ' ' << t.jc_reference_rate_1_s << ' '
+        << p.shot_poisson_ratio << ' ' << t.name << ' ' << t.youngs_modulus_Pa << ' ' << t.poisson_ratio
+        << ' ' << t.density_kg_m3 << ' ' << static_cast<int>(t.law) << ' ' << t.yield_stress_Pa << ' '
+        << t.hardening_modulus_Pa << ' ' << t.voce_saturation_Pa << ' ' << t.voce_rate << ' ' << t.jc_A_Pa
+        << ' ' << t.jc_B_Pa << ' ' << t.jc_n << ' ' << t.jc_C << ' ' << t.jc_reference_rate_1_s << ' '
         << t.kinematic_modulus_Pa << ' ' << t.dynamic_recovery << ' ' << p.target_size << ' '
         << p.fine_zone_radius << ' ' << p.fine_zone_depth << ' ' << p.cells_per_contact_radius << ' '
-        << p.grading_ratio << ' ' << p.refinement_level << ' ' << p.fe_degree << ' ' << p.steps_per_contact_time
-        << ' ' << p.newton_tolerance << ' ' << p.profile_depth_m << ' ' << p.profile_points;
+        << p.grading_ratio << ' ' << p.refinement_level << ' ' << p.fe_degree << ' '
+        << p.steps_per_contact_time << ' ' << p.newton_tolerance << ' ' << p.profile_depth_m << ' '
+        << p.profile_points;
       return s.str();
     }
 
@@ -231,7 +246,10 @@ namespace usp::coupling
                                static_cast<double>(r.dofs),
                                r.peak_force_N,
                                static_cast<double>(r.depth_m.size())};
-      for (const auto *p : {&r.depth_m, &r.sigma_rr_centre_Pa, &r.sigma_zz_centre_Pa, &r.sigma_rr_print_average_Pa,
+      for (const auto *p : {&r.depth_m,
+                            &r.sigma_rr_centre_Pa,
+                            &r.sigma_zz_centre_Pa,
+                            &r.sigma_rr_print_average_Pa,
                             &r.peeq_centre})
         {
           if (p->size() != r.depth_m.size())
@@ -244,28 +262,28 @@ namespace usp::coupling
     ImpactResult unpack(const std::vector<double> &v)
     {
       ImpactResult r;
-      r.impact_velocity_m_s = v.at(0);
-      r.restitution = v[1];
-      r.print_diameter_m = v[2];
-      r.print_depth_m = v[3];
+      r.impact_velocity_m_s     = v.at(0);
+      r.restitution             = v[1];
+      r.print_diameter_m        = v[2];
+      r.print_depth_m           = v[3];
       r.peak_residual_stress_Pa = v[4];
-      r.depth_of_peak_m = v[5];
-      r.compressive_depth_m = v[6];
-      r.wall_time_s = v[7];
-      r.converged = v[8] > 0.5;
-      r.dofs = static_cast<int>(v[9]);
-      r.peak_force_N = v[10];
-      const std::size_t n = static_cast<std::size_t>(v[11]);
+      r.depth_of_peak_m         = v[5];
+      r.compressive_depth_m     = v[6];
+      r.wall_time_s             = v[7];
+      r.converged               = v[8] > 0.5;
+      r.dofs                    = static_cast<int>(v[9]);
+      r.peak_force_N            = v[10];
+      const std::size_t n       = static_cast<std::size_t>(v[11]);
       if (v.size() != n_scalars + 5 * n)
         throw std::runtime_error("corrupt node record");
       auto take = [&](int i) {
         return std::vector<double>(v.begin() + n_scalars + i * n, v.begin() + n_scalars + (i + 1) * n);
       };
-      r.depth_m = take(0);
-      r.sigma_rr_centre_Pa = take(1);
-      r.sigma_zz_centre_Pa = take(2);
+      r.depth_m                   = take(0);
+      r.sigma_rr_centre_Pa        = take(1);
+      r.sigma_zz_centre_Pa        = take(2);
       r.sigma_rr_print_average_Pa = take(3);
-      r.peeq_centre = take(4);
+      r.peeq_centre               = take(4);
       return r;
     }
 
@@ -273,13 +291,13 @@ namespace usp::coupling
     {
     public:
       NodeRunner(RunFolder &folder, const ImpactParameters &p, const std::string &restart_dir)
-        : folder(folder)
-        , p(p)
-        , key(fingerprint(p))
-        , dir(folder.path("nodes"))
-        , restart_dir(restart_dir.empty() ? "" : restart_dir + "/nodes")
-        , rank(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD))
-        , ranks(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD))
+          : folder(folder)
+          , p(p)
+          , key(fingerprint(p))
+          , dir(folder.path("nodes"))
+          , restart_dir(restart_dir.empty() ? "" : restart_dir + "/nodes")
+          , rank(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD))
+          , ranks(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD))
       {
         std::filesystem::create_directories(dir);
       }
@@ -287,17 +305,18 @@ namespace usp::coupling
       /// Runs (or reloads) the impacts at the given velocities, shared out
       /// over the ranks; every rank returns all results. LABEL names the
       /// purpose in the log.
-      std::vector<ImpactResult> run(const std::vector<double> &velocities, const std::string &label,
+      std::vector<ImpactResult> run(const std::vector<double> &velocities,
+                                    const std::string &label,
                                     const ImpactParameters *override_parameters = nullptr)
       {
         const ImpactParameters &q = override_parameters ? *override_parameters : p;
-        const std::string q_key = override_parameters ? fingerprint(q) : key;
+        const std::string q_key   = override_parameters ? fingerprint(q) : key;
         std::vector<std::vector<double>> packed(velocities.size());
         std::string failure;
         for (std::size_t i = 0; i < velocities.size(); ++i)
           if (i % ranks == rank)
             {
-              const double v = velocities[i];
+              const double v         = velocities[i];
               const std::string name = file_name(v, q_key);
               if (load(restart_dir.empty() ? dir + "/" + name : restart_dir + "/" + name, q_key, packed[i]) ||
                   load(dir + "/" + name, q_key, packed[i]))
@@ -310,23 +329,31 @@ namespace usp::coupling
                 }
               try
                 {
-                  const ImpactResult r = impact_fe::simulate_impact(
-                    q, v, [this](const std::string &line) { folder.log_file_only("    " + line); });
+                  const ImpactResult r = impact_fe::simulate_impact(q, v, [this](const std::string &line) {
+                    folder.log_file_only("    " + line);
+                  });
                   if (!r.converged)
                     throw SolverError("the impact model did not converge");
                   packed[i] = pack(r);
                   save(dir + "/" + name, q_key, packed[i]);
                   ++computed;
                   char line[200];
-                  std::snprintf(line, sizeof(line),
-                                "%s: V = %.4f m/s: peak sigma_rr %.1f MPa at %.1f um, restitution %.3f, %.1f s",
-                                label.c_str(), v, r.peak_residual_stress_Pa / 1e6, r.depth_of_peak_m * 1e6,
-                                r.restitution, r.wall_time_s);
+                  std::snprintf(
+                    line,
+                    sizeof(line),
+                    "%s: V = %.4f m/s: peak sigma_rr %.1f MPa at %.1f um, restitution %.3f, %.1f s",
+                    label.c_str(),
+                    v,
+                    r.peak_residual_stress_Pa / 1e6,
+                    r.depth_of_peak_m * 1e6,
+                    r.restitution,
+                    r.wall_time_s);
                   folder.log(line);
                 }
               catch (const std::exception &e)
                 {
-                  failure = "the impact model failed at V = " + format(v) + " m/s (" + label + "): " + e.what();
+                  failure =
+                    "the impact model failed at V = " + format(v) + " m/s (" + label + "): " + e.what();
                   break;
                 }
             }
@@ -334,8 +361,9 @@ namespace usp::coupling
         const std::vector<std::string> failures = dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, failure);
         for (const auto &f : failures)
           if (!f.empty())
-            throw SolverError(f + ". The finished nodes are kept in " + dir + "; `usp pipeline FILE --restart " +
-                              folder.dir() + "` resumes without recomputing them.");
+            throw SolverError(f + ". The finished nodes are kept in " + dir +
+                              "; `usp pipeline FILE --restart " + folder.dir() +
+                              "` resumes without recomputing them.");
         std::vector<ImpactResult> results;
         for (std::size_t i = 0; i < velocities.size(); ++i)
           {
@@ -399,7 +427,8 @@ namespace usp::coupling
 
     // -------------------------------------------------------------------
     // The average and its sampling error.
-    std::vector<double> combine(const std::vector<double> &w, const std::vector<std::vector<double>> &profiles)
+    std::vector<double> combine(const std::vector<double> &w,
+                                const std::vector<std::vector<double>> &profiles)
     {
       std::vector<double> out(profiles.front().size(), 0.0);
       for (std::size_t k = 0; k < w.size(); ++k)
@@ -413,7 +442,7 @@ namespace usp::coupling
       if (v.empty())
         return 0;
       std::sort(v.begin(), v.end());
-      const double x = q * (v.size() - 1);
+      const double x      = q * (v.size() - 1);
       const std::size_t i = static_cast<std::size_t>(std::floor(x));
       return i + 1 < v.size() ? v[i] + (x - i) * (v[i + 1] - v[i]) : v.back();
     }
@@ -435,13 +464,13 @@ namespace usp::coupling
   {
     int run_pipeline(RunContext &ctx)
     {
-      RunFolder &folder = ctx.folder;
-      const unsigned rank = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
-      AllParameters all = parse(ctx.prm);
+      RunFolder &folder            = ctx.folder;
+      const unsigned rank          = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+      AllParameters all            = parse(ctx.prm);
       const PipelineParameters &pp = all.pipeline;
-      ImpactParameters &ip = all.impact;
-      ip.make_plots = false; // the node runs draw nothing; the pipeline plots
-      ip.write_vtu = false;
+      ImpactParameters &ip         = all.impact;
+      ip.make_plots                = false; // the node runs draw nothing; the pipeline plots
+      ip.write_vtu                 = false;
 
       // 1. The impact distribution.
       std::vector<double> velocities;
@@ -450,12 +479,12 @@ namespace usp::coupling
         {
           if (!pp.impacts_file.empty())
             {
-              velocities = read_normal_velocities(pp.impacts_file);
+              velocities     = read_normal_velocities(pp.impacts_file);
               impacts_source = pp.impacts_file;
             }
           else
             {
-              const std::string chamber_dir = folder.path("chamber");
+              const std::string chamber_dir     = folder.path("chamber");
               const std::string restart_chamber = ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/chamber";
               if (!restart_chamber.empty() && file_exists(restart_chamber + "/impacts.h5") &&
                   file_exists(restart_chamber + "/summary.json"))
@@ -468,8 +497,8 @@ namespace usp::coupling
                   RunFolder chamber_folder(chamber_dir, folder.quiet());
                   chamber_folder.write_text("parameters.json", ctx.provenance.parameters);
                   RunContext sub{chamber_folder, ctx.prm};
-                  sub.seed = ctx.seed;
-                  sub.provenance = ctx.provenance;
+                  sub.seed                         = ctx.seed;
+                  sub.provenance                   = ctx.provenance;
                   const ChamberStageResult chamber = run_chamber_stage(all.chamber, sub);
                   for (const auto &i : chamber.impacts)
                     velocities.push_back(i.normal_velocity);
@@ -478,22 +507,28 @@ namespace usp::coupling
             }
         }
       velocities = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, velocities, 0);
-      velocities.erase(std::remove_if(velocities.begin(), velocities.end(), [](double v) { return !(v > 0); }),
+      velocities.erase(std::remove_if(velocities.begin(),
+                                      velocities.end(),
+                                      [](double v) { return !(v > 0); }),
                        velocities.end());
       if (velocities.empty())
         throw InputError("the chamber recorded no impact on the sample: nothing to average (a longer "
                          "'Chamber/.../End time' or more shot?)");
       std::vector<double> sorted = velocities;
       std::sort(sorted.begin(), sorted.end());
-      const double n = velocities.size();
+      const double n      = velocities.size();
       const double mean_v = std::accumulate(velocities.begin(), velocities.end(), 0.0) / n;
       const double rms_v =
         std::sqrt(std::inner_product(velocities.begin(), velocities.end(), velocities.begin(), 0.0) / n);
       const double v_max = sorted.back();
       char line[300];
-      std::snprintf(line, sizeof(line),
+      std::snprintf(line,
+                    sizeof(line),
                     "pipeline: %zu sample impacts, mean normal velocity %.4f m/s, rms %.4f m/s, max %.4f m/s",
-                    velocities.size(), mean_v, rms_v, v_max);
+                    velocities.size(),
+                    mean_v,
+                    rms_v,
+                    v_max);
       folder.log(line);
 
       // 2. Nodes: Johnson's yield velocity (zero profile), quantiles, then
@@ -530,15 +565,17 @@ namespace usp::coupling
       insert_nodes(initial, runner.run(initial, "initial node"));
 
       // The elastic node: no plastic strain, no residual stress.
-      ImpactResult elastic = node_r.front();
+      ImpactResult elastic        = node_r.front();
       elastic.impact_velocity_m_s = v_yield;
-      for (auto *p : {&elastic.sigma_rr_centre_Pa, &elastic.sigma_zz_centre_Pa, &elastic.sigma_rr_print_average_Pa,
+      for (auto *p : {&elastic.sigma_rr_centre_Pa,
+                      &elastic.sigma_zz_centre_Pa,
+                      &elastic.sigma_rr_print_average_Pa,
                       &elastic.peeq_centre})
         std::fill(p->begin(), p->end(), 0.0);
       elastic.peak_residual_stress_Pa = elastic.depth_of_peak_m = elastic.compressive_depth_m = 0;
       elastic.print_diameter_m = elastic.print_depth_m = 0;
-      elastic.restitution = 1;
-      elastic.wall_time_s = 0;
+      elastic.restitution                              = 1;
+      elastic.wall_time_s                              = 0;
       if (v_yield < node_v.front())
         insert_nodes({v_yield}, {elastic});
 
@@ -550,7 +587,8 @@ namespace usp::coupling
         return s > 0 ? s : 1.0;
       };
       auto share_in = [&](double a, double b) {
-        return (std::upper_bound(sorted.begin(), sorted.end(), b) - std::lower_bound(sorted.begin(), sorted.end(), a)) /
+        return (std::upper_bound(sorted.begin(), sorted.end(), b) -
+                std::lower_bound(sorted.begin(), sorted.end(), a)) /
                n;
       };
 
@@ -564,8 +602,8 @@ namespace usp::coupling
       std::vector<std::pair<double, double>> open;
       for (std::size_t k = 0; k + 1 < node_v.size(); ++k)
         open.emplace_back(node_v[k], node_v[k + 1]);
-      int runs_at_nodes = static_cast<int>(initial.size());
-      int rounds = 0;
+      int runs_at_nodes  = static_cast<int>(initial.size());
+      int rounds         = 0;
       bool tolerance_met = true;
       while (!open.empty())
         {
@@ -594,9 +632,10 @@ namespace usp::coupling
           if (static_cast<int>(todo.size()) > budget)
             {
               for (std::size_t i = budget; i < todo.size(); ++i)
-                accepted.push_back(
-                  {todo[i].first, todo[i].second, std::numeric_limits<double>::quiet_NaN(),
-                   share_in(todo[i].first, todo[i].second)});
+                accepted.push_back({todo[i].first,
+                                    todo[i].second,
+                                    std::numeric_limits<double>::quiet_NaN(),
+                                    share_in(todo[i].first, todo[i].second)});
               todo.resize(budget);
               tolerance_met = false;
             }
@@ -608,18 +647,23 @@ namespace usp::coupling
           const double s = scale();
           for (std::size_t i = 0; i < mids.size(); ++i)
             {
-              const auto [a, b] = todo[i];
+              const auto [a, b]    = todo[i];
               const std::size_t ka = std::lower_bound(node_v.begin(), node_v.end(), a) - node_v.begin();
               const auto &ra = node_r[ka].sigma_rr_centre_Pa, &rb = node_r[ka + 1].sigma_rr_centre_Pa;
-              const auto &rm = results[i].sigma_rr_centre_Pa;
+              const auto &rm      = results[i].sigma_rr_centre_Pa;
               const double lambda = (mids[i] - a) / (b - a);
-              double e = 0;
+              double e            = 0;
               for (std::size_t j = 0; j < rm.size(); ++j)
                 e = std::max(e, std::abs(rm[j] - ((1 - lambda) * ra[j] + lambda * rb[j])));
               e /= s;
-              std::snprintf(line, sizeof(line),
-                            "  interval [%.4f, %.4f] m/s (%.1f %% of impacts): interpolation error %.2f %%%s", a,
-                            b, 100 * share_in(a, b), 100 * e, e > pp.tolerance ? ", bisected" : "");
+              std::snprintf(line,
+                            sizeof(line),
+                            "  interval [%.4f, %.4f] m/s (%.1f %% of impacts): interpolation error %.2f %%%s",
+                            a,
+                            b,
+                            100 * share_in(a, b),
+                            100 * e,
+                            e > pp.tolerance ? ", bisected" : "");
               folder.log_file_only(line);
               if (e > pp.tolerance)
                 {
@@ -676,7 +720,7 @@ namespace usp::coupling
             }
           for (std::size_t j = 0; j < depth.size(); ++j)
             {
-              band_low[j] = quantile(samples[j], 0.025);
+              band_low[j]  = quantile(samples[j], 0.025);
               band_high[j] = quantile(samples[j], 0.975);
             }
           const double mp = std::accumulate(peaks.begin(), peaks.end(), 0.0) / peaks.size();
@@ -684,13 +728,13 @@ namespace usp::coupling
             bootstrap_peak_std += (p - mp) * (p - mp);
           bootstrap_peak_std = std::sqrt(bootstrap_peak_std / std::max<std::size_t>(1, peaks.size() - 1));
         }
-      const double sampling_error = m_avg.peak_stress_Pa != 0 ? 2 * bootstrap_peak_std / std::abs(m_avg.peak_stress_Pa)
-                                                              : 0;
+      const double sampling_error =
+        m_avg.peak_stress_Pa != 0 ? 2 * bootstrap_peak_std / std::abs(m_avg.peak_stress_Pa) : 0;
 
       // 4. The nominal single-velocity models (computed, not interpolated).
-      const auto nominal = runner.run({mean_v, rms_v}, "nominal");
+      const auto nominal          = runner.run({mean_v, rms_v}, "nominal");
       const ProfileMetrics m_mean = profile_metrics(depth, nominal[0].sigma_rr_centre_Pa);
-      const ProfileMetrics m_rms = profile_metrics(depth, nominal[1].sigma_rr_centre_Pa);
+      const ProfileMetrics m_rms  = profile_metrics(depth, nominal[1].sigma_rr_centre_Pa);
 
       double discretisation_error = std::numeric_limits<double>::quiet_NaN();
       if (pp.discretisation_check)
@@ -715,10 +759,16 @@ namespace usp::coupling
           write_provenance(h5, ctx.provenance);
           h5.set_attribute("impacts_source", impacts_source);
           h5.write("depth", depth, "m", "depth below the sample surface of the profiles");
-          h5.write("impacts/normal_velocity", velocities, "m/s", "normal impact velocity of every sample impact");
+          h5.write("impacts/normal_velocity",
+                   velocities,
+                   "m/s",
+                   "normal impact velocity of every sample impact");
           h5.write("nodes/velocity", node_v, "m/s", "velocity nodes of the impact model, increasing");
-          h5.write("nodes/weight", weights, "1",
-                   "W_k: averaged profile = sum_k W_k * nodes/sigma_rr_centre[k] (hat functions in velocity)");
+          h5.write(
+            "nodes/weight",
+            weights,
+            "1",
+            "W_k: averaged profile = sum_k W_k * nodes/sigma_rr_centre[k] (hat functions in velocity)");
           std::vector<double> flat_rr, flat_zz, flat_avg, flat_peeq, restitution, print_d, node_time;
           for (std::size_t k = 0; k < node_r.size(); ++k)
             {
@@ -731,25 +781,47 @@ namespace usp::coupling
               node_time.push_back(node_r[k].wall_time_s);
             }
           const std::size_t K = node_r.size(), J = depth.size();
-          h5.write_matrix("nodes/sigma_rr_centre", flat_rr, K, J, "Pa",
-                          "residual sigma_rr (= sigma_tt) on the axis under the print, per node (rows) and depth");
-          h5.write_matrix("nodes/sigma_zz_centre", flat_zz, K, J, "Pa", "residual sigma_zz on the axis, per node");
-          h5.write_matrix("nodes/sigma_rr_print_average", flat_avg, K, J, "Pa",
+          h5.write_matrix(
+            "nodes/sigma_rr_centre",
+            flat_rr,
+            K,
+            J,
+            "Pa",
+            "residual sigma_rr (= sigma_tt) on the axis under the print, per node (rows) and depth");
+          h5.write_matrix(
+            "nodes/sigma_zz_centre", flat_zz, K, J, "Pa", "residual sigma_zz on the axis, per node");
+          h5.write_matrix("nodes/sigma_rr_print_average",
+                          flat_avg,
+                          K,
+                          J,
+                          "Pa",
                           "residual sigma_rr averaged over the print radius, per node");
           h5.write_matrix("nodes/peeq_centre", flat_peeq, K, J, "1", "equivalent plastic strain on the axis");
           h5.write("nodes/restitution", restitution, "1", "rebound / impact velocity at each node");
           h5.write("nodes/print_diameter", print_d, "m", "print diameter at each node");
-          h5.write("nodes/wall_time", node_time, "s", "wall time of the impact model at each node (0: analytic)");
+          h5.write("nodes/wall_time",
+                   node_time,
+                   "s",
+                   "wall time of the impact model at each node (0: analytic)");
           h5.write("averaged/sigma_rr_centre", avg_rr, "Pa", "impact-averaged residual sigma_rr on the axis");
           h5.write("averaged/sigma_zz_centre", avg_zz, "Pa", "impact-averaged residual sigma_zz on the axis");
-          h5.write("averaged/sigma_rr_print_average", avg_print, "Pa",
+          h5.write("averaged/sigma_rr_print_average",
+                   avg_print,
+                   "Pa",
                    "impact-averaged residual sigma_rr averaged over the print radius");
-          h5.write("averaged/peeq_centre", avg_peeq, "1", "impact-averaged equivalent plastic strain on the axis");
+          h5.write("averaged/peeq_centre",
+                   avg_peeq,
+                   "1",
+                   "impact-averaged equivalent plastic strain on the axis");
           h5.write("averaged/sigma_rr_centre_band_low", band_low, "Pa", "bootstrap 2.5 % quantile");
           h5.write("averaged/sigma_rr_centre_band_high", band_high, "Pa", "bootstrap 97.5 % quantile");
-          h5.write("mean_velocity/sigma_rr_centre", nominal[0].sigma_rr_centre_Pa, "Pa",
+          h5.write("mean_velocity/sigma_rr_centre",
+                   nominal[0].sigma_rr_centre_Pa,
+                   "Pa",
                    "residual sigma_rr of one impact at the mean normal velocity");
-          h5.write("rms_velocity/sigma_rr_centre", nominal[1].sigma_rr_centre_Pa, "Pa",
+          h5.write("rms_velocity/sigma_rr_centre",
+                   nominal[1].sigma_rr_centre_Pa,
+                   "Pa",
                    "residual sigma_rr of one impact at the rms normal velocity");
           h5.set_attribute("mean_normal_velocity_m_s", mean_v);
           h5.set_attribute("rms_normal_velocity_m_s", rms_v);
@@ -792,8 +864,9 @@ namespace usp::coupling
             .add("estimated_relative_error", estimated_error)
             .add("wall_time_s", wall)
             .add("mpi_ranks", static_cast<long long>(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)))
-            .add_raw("units", "{\"_Pa\": \"pascal, compressive negative\", \"_m\": \"metre\", \"_m_s\": "
-                              "\"metre per second\", \"relative\": \"fraction\"}");
+            .add_raw("units",
+                     "{\"_Pa\": \"pascal, compressive negative\", \"_m\": \"metre\", \"_m_s\": "
+                     "\"metre per second\", \"relative\": \"fraction\"}");
           folder.write_text("summary.json", s.str() + "\n");
 
           std::ostringstream md;
@@ -819,7 +892,8 @@ namespace usp::coupling
              << "Error budget of the averaged peak (relative): interpolation " << interpolation_error
              << ", sampling (2 sigma bootstrap) " << sampling_error << ", discretisation "
              << discretisation_error << "; total " << estimated_error << " against a tolerance of "
-             << pp.tolerance << (tolerance_met ? "" : " (node budget exhausted: tolerance not met)") << ".\n\n"
+             << pp.tolerance << (tolerance_met ? "" : " (node budget exhausted: tolerance not met)")
+             << ".\n\n"
              << "Cost: " << runner.computed << " impact model runs (" << runner.reused << " reused), "
              << node_v.size() << " velocity nodes, " << wall << " s wall time.\n";
           folder.write_text("report.md", md.str());
@@ -833,13 +907,18 @@ namespace usp::coupling
             }
         }
 
-      std::snprintf(line, sizeof(line),
-                    "pipeline: averaged peak sigma_rr %.1f MPa at %.1f um, compressive to %.1f um; mean-velocity "
-                    "model %.1f MPa (%+.1f %%); %d impact runs, estimated error %.2f %%",
-                    m_avg.peak_stress_Pa / 1e6, m_avg.depth_of_peak_m * 1e6, m_avg.compressive_depth_m * 1e6,
-                    m_mean.peak_stress_Pa / 1e6,
-                    100 * relative_difference(m_mean.peak_stress_Pa, m_avg.peak_stress_Pa), runner.computed,
-                    100 * estimated_error);
+      std::snprintf(
+        line,
+        sizeof(line),
+        "pipeline: averaged peak sigma_rr %.1f MPa at %.1f um, compressive to %.1f um; mean-velocity "
+        "model %.1f MPa (%+.1f %%); %d impact runs, estimated error %.2f %%",
+        m_avg.peak_stress_Pa / 1e6,
+        m_avg.depth_of_peak_m * 1e6,
+        m_avg.compressive_depth_m * 1e6,
+        m_mean.peak_stress_Pa / 1e6,
+        100 * relative_difference(m_mean.peak_stress_Pa, m_avg.peak_stress_Pa),
+        runner.computed,
+        100 * estimated_error);
       folder.log(line);
 
       if (ctx.test_output && rank == 0)
@@ -859,7 +938,7 @@ namespace usp::coupling
   Subcommand pipeline_subcommand()
   {
     Subcommand s;
-    s.name = "pipeline";
+    s.name    = "pipeline";
     s.summary = "chamber to residual stress: the stress averaged over the simulated impacts against the "
                 "mean-velocity model";
     s.description =
@@ -869,16 +948,16 @@ namespace usp::coupling
       "summary.json, report.md and plots. Without FILE: the study's 5 g scene (45 shot of 3 mm 100Cr6, 30 s) "
       "over an Al 2024-T351 sample.";
     s.default_output = "pipeline-output";
-    s.default_scene = R"(# The default pipeline: the study's 5 g chamber (45 shot of 3 mm 100Cr6,
+    s.default_scene  = R"(# The default pipeline: the study's 5 g chamber (45 shot of 3 mm 100Cr6,
 # 85 x 36 x 45 mm, 50 um at 20 kHz, 30 s) over an Al 2024-T351 sample.
 set Random seed = 1
 subsection Pipeline
   set Tolerance = 0.03
 end
 )";
-    s.declare = declare;
-    s.check = [](dealii::ParameterHandler &prm) { parse(prm); };
-    s.run = run_pipeline;
+    s.declare        = declare;
+    s.check          = [](dealii::ParameterHandler &prm) { parse(prm); };
+    s.run            = run_pipeline;
     return s;
   }
 } // namespace usp::coupling

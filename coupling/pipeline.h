@@ -33,9 +33,9 @@ namespace usp::coupling
   /// increasing depth grid z (m, 0 = surface).
   struct ProfileMetrics
   {
-    double peak_stress_Pa = 0;        // most compressive value (negative), 0 if none
-    double depth_of_peak_m = 0;
-    double compressive_depth_m = 0;   // first zero crossing below the peak (grid end if none)
+    double peak_stress_Pa           = 0; // most compressive value (negative), 0 if none
+    double depth_of_peak_m          = 0;
+    double compressive_depth_m      = 0; // first zero crossing below the peak (grid end if none)
     double compressive_integral_N_m = 0; // integral of min(sigma, 0) dz, Pa m
   };
   ProfileMetrics profile_metrics(const std::vector<double> &z, const std::vector<double> &sigma);

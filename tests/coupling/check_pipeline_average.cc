@@ -2,10 +2,9 @@
 // independently of the pipeline's code: each impact's profile is
 // interpolated from the two node profiles around its velocity, then the
 // profiles are averaged. Must match averaged/sigma_rr_centre.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
+#include <gtest/gtest.h>
 #include <string>
 
 #include "common/hdf5_file.h"
@@ -15,7 +14,7 @@ static std::string run_folder;
 TEST(PipelineOutput, AverageRecomputedFromNodeProfiles)
 {
   usp::H5Reader r(run_folder + "/pipeline.h5");
-  const auto v = r.read("impacts/normal_velocity");
+  const auto v     = r.read("impacts/normal_velocity");
   const auto nodes = r.read("nodes/velocity");
   std::size_t K, J;
   const auto profiles = r.read_matrix("nodes/sigma_rr_centre", K, J);
@@ -31,7 +30,7 @@ TEST(PipelineOutput, AverageRecomputedFromNodeProfiles)
     {
       // Clamp to the node range, then linear interpolation.
       const double c = std::min(std::max(x, nodes.front()), nodes.back());
-      std::size_t k = 0;
+      std::size_t k  = 0;
       while (k + 2 < K && nodes[k + 1] < c)
         ++k;
       const double t = (c - nodes[k]) / (nodes[k + 1] - nodes[k]);

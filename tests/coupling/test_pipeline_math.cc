@@ -1,7 +1,6 @@
 // The pipeline's arithmetic: profile measures, hat-function weights.
-#include <gtest/gtest.h>
-
 #include <cmath>
+#include <gtest/gtest.h>
 
 #include "coupling/pipeline.h"
 
@@ -16,7 +15,8 @@ TEST(ProfileMetrics, AnalyticProfile)
   for (int i = 0; i <= 2000; ++i)
     {
       z.push_back(i * 1e-6);
-      s.push_back(z.back() < d ? -S * std::sin(M_PI * z.back() / d) : 50e6 * std::sin(M_PI * (z.back() - d) / d));
+      s.push_back(z.back() < d ? -S * std::sin(M_PI * z.back() / d)
+                               : 50e6 * std::sin(M_PI * (z.back() - d) / d));
     }
   const auto m = profile_metrics(z, s);
   EXPECT_NEAR(m.peak_stress_Pa, -S, 1e-6 * S);
@@ -37,8 +37,8 @@ TEST(NodeWeights, ReproduceLinearFunctionsExactly)
   // Hat functions reproduce any function linear in v: sum W_k f(v_k) =
   // mean f(V_i) exactly, whatever the nodes.
   const std::vector<double> nodes = {0.1, 0.5, 1.7, 2.0, 4.5};
-  const std::vector<double> v = {0.3, 0.5, 0.51, 1.0, 1.99, 2.2, 4.4, 4.5};
-  const auto w = node_weights(nodes, v);
+  const std::vector<double> v     = {0.3, 0.5, 0.51, 1.0, 1.99, 2.2, 4.4, 4.5};
+  const auto w                    = node_weights(nodes, v);
   double sum = 0, fw = 0, fmean = 0;
   for (std::size_t k = 0; k < nodes.size(); ++k)
     {

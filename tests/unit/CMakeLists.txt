@@ -37,3 +37,12 @@ usp_cli_test(validate_default 0 "valid" chamber --validate)
 usp_cli_test(print_parameters 0 "Random seed" chamber --print-parameters)
 usp_cli_test(print_parameters_json 0 "\"Random seed\"" impact --print-parameters json)
 usp_cli_test(report_nothing 2 "holds no impacts.h5" report .)
+
+# The parameter reference in docs/ is generated; it must match the code.
+foreach(_sub chamber impact pipeline)
+  add_test(NAME docs.parameters_up_to_date.${_sub}
+    COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DSUB=${_sub}
+      -DDOC=${CMAKE_SOURCE_DIR}/docs/parameters/${_sub}.prm -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${_sub}.prm
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_parameter_docs.cmake)
+  set_tests_properties(docs.parameters_up_to_date.${_sub} PROPERTIES LABELS unit TIMEOUT 60)
+endforeach()

@@ -1,8 +1,7 @@
 // The foundation: JSON, HDF5 round trip and crash safety, parameter errors.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <filesystem>
+#include <gtest/gtest.h>
 
 #include "common/errors.h"
 #include "common/hdf5_file.h"
@@ -15,7 +14,11 @@ using namespace usp;
 TEST(Json, NumbersRoundTripAndEscapes)
 {
   JsonObject o;
-  o.add("a", 0.1).add("n", 3).add("s", "quote\" back\\").add("nan", std::nan("")).add("v", std::vector<double>{1, 2});
+  o.add("a", 0.1)
+    .add("n", 3)
+    .add("s", "quote\" back\\")
+    .add("nan", std::nan(""))
+    .add("v", std::vector<double>{1, 2});
   const std::string s = o.str();
   EXPECT_NE(s.find("\"a\": 0.10000000000000001"), std::string::npos) << s;
   EXPECT_NE(s.find("\"n\": 3"), std::string::npos);
@@ -53,7 +56,7 @@ TEST(Hdf5, FlushedSeriesSurviveAKill)
 {
   // A run killed after flush() leaves a readable .part file with the data.
   const std::string path = "test_common_series.h5";
-  auto *w = new H5Writer(path);
+  auto *w                = new H5Writer(path);
   w->create_series("t", "s", "time");
   for (int i = 0; i < 10000; ++i)
     w->append("t", 0.5 * i);
@@ -107,15 +110,13 @@ TEST(Parameters, ErrorsNameTheSourceAndTheEntry)
 {
   dealii::ParameterHandler prm;
   declare(prm);
-  const auto typo = message_of([&] {
-    parse_parameters(prm, "subsection Shot\n  set Diametre = 0.002\nend\n", "scene.prm");
-  });
+  const auto typo =
+    message_of([&] { parse_parameters(prm, "subsection Shot\n  set Diametre = 0.002\nend\n", "scene.prm"); });
   EXPECT_NE(typo.find("scene.prm"), std::string::npos) << typo;
   EXPECT_NE(typo.find("Diametre"), std::string::npos) << typo;
 
-  const auto range = message_of([&] {
-    parse_parameters(prm, "subsection Shot\n  set Diameter = 1\nend\n", "scene.prm");
-  });
+  const auto range =
+    message_of([&] { parse_parameters(prm, "subsection Shot\n  set Diameter = 1\nend\n", "scene.prm"); });
   EXPECT_NE(range.find("Diameter"), std::string::npos) << range;
   EXPECT_NE(range.find("0.05"), std::string::npos) << "the allowed range: " << range;
 

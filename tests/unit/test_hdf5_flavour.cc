@@ -2,9 +2,8 @@
 // flavour, so usp must too. Reads the process's own memory map.
 #include <deal.II/base/hdf5.h>
 
-#include <gtest/gtest.h>
-
 #include <fstream>
+#include <gtest/gtest.h>
 #include <set>
 #include <string>
 
@@ -28,7 +27,7 @@ TEST(Hdf5Flavour, OneLibraryTheOpenmpiOne)
       if (p == std::string::npos)
         continue;
       const std::string path = line.substr(p);
-      const auto slash = path.rfind('/');
+      const auto slash       = path.rfind('/');
       const std::string name = path.substr(slash + 1);
       if (name.rfind("libhdf5.so", 0) == 0 || name.rfind("libhdf5_openmpi.so", 0) == 0 ||
           name.rfind("libhdf5_serial.so", 0) == 0)

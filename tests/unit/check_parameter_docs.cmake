@@ -1,0 +1,8 @@
+execute_process(COMMAND ${USP} ${SUB} --print-parameters prm OUTPUT_FILE ${OUT} RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "usp ${SUB} --print-parameters failed")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT} ${DOC} RESULT_VARIABLE diff)
+if(NOT diff EQUAL 0)
+  message(FATAL_ERROR "${DOC} is stale: run scripts/make_parameter_docs")
+endif()
