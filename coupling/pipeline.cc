@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -17,6 +18,7 @@
 #include "common/json.h"
 #include "common/run_folder.h"
 #include "coupling/chamber_stage.h"
+#include "dynamics/restitution.h"
 #include "impact_fe/impact_model.h"
 #include "impact_fe/impact_parameters.h"
 
@@ -102,6 +104,7 @@ namespace usp::coupling
       int bootstrap_samples     = 200;
       bool discretisation_check = true;
       bool make_plots           = true;
+      bool two_way              = false;
     };
 
     void declare(dealii::ParameterHandler &prm)
@@ -142,6 +145,13 @@ namespace usp::coupling
                         Patterns::Bool(),
                         "Run the mean-velocity impact once more with the mesh refined once, and report the "
                         "change of the peak residual stress as the impact model's discretisation error.");
+      prm.declare_entry("Restitution of the sample",
+                        "study power law",
+                        Patterns::Selection("study power law|from impact model"),
+                        "study power law: the chamber uses its Restitution section for the sample (C_TOP0, "
+                        "V_TOP0). from impact model: after the nodes are computed, the chamber runs once more "
+                        "with the impact model's restitution versus velocity for the sample (a table over the "
+                        "nodes), and the run reports how the impacts and the averaged profile change.");
       prm.declare_entry("Make plots",
                         "true",
                         Patterns::Bool(),
@@ -173,6 +183,7 @@ namespace usp::coupling
       a.pipeline.bootstrap_samples    = prm.get_integer("Bootstrap samples");
       a.pipeline.discretisation_check = prm.get_bool("Discretisation check");
       a.pipeline.make_plots           = prm.get_bool("Make plots");
+      a.pipeline.two_way              = prm.get("Restitution of the sample") == "from impact model";
       prm.leave_subsection();
       if (a.pipeline.maximum_nodes < a.pipeline.initial_nodes)
         throw InputError(
@@ -462,6 +473,37 @@ namespace usp::coupling
   // -----------------------------------------------------------------------
   namespace
   {
+    // Runs the chamber on rank 0 into FOLDER/SUBDIR (or, on --restart,
+    // reuses a finished one there) and returns the positive normal
+    // velocities of its sample impacts on every rank.
+    std::vector<double> chamber_velocities(const dynamics::ChamberParameters &chamber, RunContext &ctx,
+                                           const std::string &subdir)
+    {
+      std::vector<double> velocities;
+      if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+        {
+          const std::string restart = ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/" + subdir;
+          if (!restart.empty() && file_exists(restart + "/impacts.h5") && file_exists(restart + "/summary.json"))
+            {
+              ctx.folder.log("chamber: reusing " + restart + "/impacts.h5 (restart)");
+              velocities = read_normal_velocities(restart + "/impacts.h5");
+            }
+          else
+            {
+              RunFolder  chamber_folder(ctx.folder.path(subdir), ctx.folder.quiet());
+              RunContext sub{chamber_folder, ctx.prm};
+              sub.seed       = ctx.seed;
+              sub.provenance = ctx.provenance;
+              for (const auto &i : run_chamber_stage(chamber, sub).impacts)
+                velocities.push_back(i.normal_velocity);
+            }
+        }
+      velocities = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, velocities, 0);
+      velocities.erase(std::remove_if(velocities.begin(), velocities.end(), [](double v) { return !(v > 0); }),
+                       velocities.end());
+      return velocities;
+    }
+
     int run_pipeline(RunContext &ctx)
     {
       RunFolder &folder            = ctx.folder;
@@ -475,42 +517,18 @@ namespace usp::coupling
       // 1. The impact distribution.
       std::vector<double> velocities;
       std::string impacts_source;
-      if (rank == 0)
+      if (!pp.impacts_file.empty())
         {
-          if (!pp.impacts_file.empty())
-            {
-              velocities     = read_normal_velocities(pp.impacts_file);
-              impacts_source = pp.impacts_file;
-            }
-          else
-            {
-              const std::string chamber_dir     = folder.path("chamber");
-              const std::string restart_chamber = ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/chamber";
-              if (!restart_chamber.empty() && file_exists(restart_chamber + "/impacts.h5") &&
-                  file_exists(restart_chamber + "/summary.json"))
-                {
-                  folder.log("chamber: reusing " + restart_chamber + "/impacts.h5 (restart)");
-                  velocities = read_normal_velocities(restart_chamber + "/impacts.h5");
-                }
-              else
-                {
-                  RunFolder chamber_folder(chamber_dir, folder.quiet());
-                  chamber_folder.write_text("parameters.json", ctx.provenance.parameters);
-                  RunContext sub{chamber_folder, ctx.prm};
-                  sub.seed                         = ctx.seed;
-                  sub.provenance                   = ctx.provenance;
-                  const ChamberStageResult chamber = run_chamber_stage(all.chamber, sub);
-                  for (const auto &i : chamber.impacts)
-                    velocities.push_back(i.normal_velocity);
-                }
-              impacts_source = chamber_dir + "/impacts.h5";
-            }
+          if (rank == 0)
+            velocities = read_normal_velocities(pp.impacts_file);
+          impacts_source = pp.impacts_file;
+        }
+      else
+        {
+          velocities     = chamber_velocities(all.chamber, ctx, "chamber");
+          impacts_source = folder.path("chamber/impacts.h5");
         }
       velocities = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, velocities, 0);
-      velocities.erase(std::remove_if(velocities.begin(),
-                                      velocities.end(),
-                                      [](double v) { return !(v > 0); }),
-                       velocities.end());
       if (velocities.empty())
         throw InputError("the chamber recorded no impact on the sample: nothing to average (a longer "
                          "'Chamber/.../End time' or more shot?)");
@@ -685,6 +703,30 @@ namespace usp::coupling
       for (const auto &i : accepted)
         interpolation_error += i.share * (std::isnan(i.error) ? std::max(pp.tolerance, 0.1) : i.error);
 
+      // 2b. Two-way coupling: the impact model's restitution at the nodes
+      // replaces the chamber's law for the sample, and the chamber runs
+      // once more with it. The node profiles are reused; a node is added if
+      // the new record reaches beyond the last one.
+      std::vector<double> coupled_velocities, table_v, table_c;
+      if (pp.two_way)
+        {
+          for (std::size_t k = 0; k < node_v.size(); ++k)
+            {
+              table_v.push_back(node_v[k]);
+              table_c.push_back(std::min(1.0, node_r[k].restitution));
+            }
+          dynamics::ChamberParameters coupled = all.chamber;
+          coupled.restitution[dynamics::top_surface] = dynamics::RestitutionLaw::table(table_v, table_c);
+          folder.log("pipeline: two-way coupling, the chamber again with the sample's restitution from the "
+                     "impact model");
+          coupled_velocities = chamber_velocities(coupled, ctx, "chamber_coupled");
+          if (coupled_velocities.empty())
+            throw SolverError("the chamber with the impact model's restitution recorded no sample impact");
+          const double v_max_coupled = *std::max_element(coupled_velocities.begin(), coupled_velocities.end());
+          if (v_max_coupled > node_v.back() * 1.02)
+            insert_nodes({v_max_coupled}, runner.run({v_max_coupled}, "two-way coupling node"));
+        }
+
       // 3. The average over the impacts and its bootstrap band.
       const std::vector<double> depth = node_r.front().depth_m;
       std::vector<std::vector<double>> prr, pzz, pavg, ppeeq;
@@ -699,6 +741,16 @@ namespace usp::coupling
       const std::vector<double> avg_rr = combine(weights, prr), avg_zz = combine(weights, pzz),
                                 avg_print = combine(weights, pavg), avg_peeq = combine(weights, ppeeq);
       const ProfileMetrics m_avg = profile_metrics(depth, avg_rr);
+      std::vector<double> coupled_rr;
+      ProfileMetrics      m_coupled;
+      double              coupled_mean_v = 0;
+      if (pp.two_way)
+        {
+          coupled_rr = combine(node_weights(node_v, coupled_velocities), prr);
+          m_coupled  = profile_metrics(depth, coupled_rr);
+          coupled_mean_v =
+            std::accumulate(coupled_velocities.begin(), coupled_velocities.end(), 0.0) / coupled_velocities.size();
+        }
 
       std::vector<double> band_low(depth.size(), 0.0), band_high(depth.size(), 0.0);
       double bootstrap_peak_std = 0;
@@ -823,6 +875,16 @@ namespace usp::coupling
                    nominal[1].sigma_rr_centre_Pa,
                    "Pa",
                    "residual sigma_rr of one impact at the rms normal velocity");
+          if (pp.two_way)
+            {
+              h5.write("two_way/restitution_table_velocity", table_v, "m/s",
+                       "velocities of the sample's restitution table given to the chamber");
+              h5.write("two_way/restitution_table_value", table_c, "1", "restitution at those velocities");
+              h5.write("two_way/normal_velocity", coupled_velocities, "m/s",
+                       "sample impacts of the chamber run with the impact model's restitution");
+              h5.write("two_way/sigma_rr_centre", coupled_rr, "Pa",
+                       "averaged residual sigma_rr over the two-way coupled impacts");
+            }
           h5.set_attribute("mean_normal_velocity_m_s", mean_v);
           h5.set_attribute("rms_normal_velocity_m_s", rms_v);
           h5.close();
@@ -867,6 +929,13 @@ namespace usp::coupling
             .add_raw("units",
                      "{\"_Pa\": \"pascal, compressive negative\", \"_m\": \"metre\", \"_m_s\": "
                      "\"metre per second\", \"relative\": \"fraction\"}");
+          if (pp.two_way)
+            s.add("two_way_sample_impacts", static_cast<long long>(coupled_velocities.size()))
+              .add("two_way_mean_normal_velocity_m_s", coupled_mean_v)
+              .add("two_way_averaged_peak_residual_stress_Pa", m_coupled.peak_stress_Pa)
+              .add("two_way_averaged_compressive_depth_m", m_coupled.compressive_depth_m)
+              .add("two_way_vs_one_way_peak_relative_difference",
+                   relative_difference(m_coupled.peak_stress_Pa, m_avg.peak_stress_Pa));
           folder.write_text("summary.json", s.str() + "\n");
 
           std::ostringstream md;
@@ -896,6 +965,13 @@ namespace usp::coupling
              << ".\n\n"
              << "Cost: " << runner.computed << " impact model runs (" << runner.reused << " reused), "
              << node_v.size() << " velocity nodes, " << wall << " s wall time.\n";
+          if (pp.two_way)
+            md << "\nTwo-way coupling (the chamber with the impact model's restitution for the sample): "
+               << coupled_velocities.size() << " impacts (" << velocities.size()
+               << " with the study's law), mean normal velocity " << coupled_mean_v << " m/s (" << mean_v
+               << "); averaged peak " << m_coupled.peak_stress_Pa / 1e6 << " MPa ("
+               << 100 * relative_difference(m_coupled.peak_stress_Pa, m_avg.peak_stress_Pa)
+               << " % against the one-way average).\n";
           folder.write_text("report.md", md.str());
 
           if (pp.make_plots)
