@@ -41,6 +41,10 @@ namespace usp
   /// --test-output, --restart; writes original.prm, parameters.prm/.json.
   struct RunContext
   {
+    RunContext(RunFolder &folder, dealii::ParameterHandler &prm)
+      : folder(folder)
+      , prm(prm)
+    {}
     RunFolder &folder;
     dealii::ParameterHandler &prm; // parsed and checked
     std::uint64_t seed = 0;        // "Random seed", after --seed
