@@ -310,7 +310,21 @@ namespace usp::coupling
           , rank(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD))
           , ranks(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD))
       {
+        // A fresh run computes everything; only --restart reuses nodes.
+        if (restart_dir.empty() && rank == 0)
+          std::filesystem::remove_all(dir);
+        MPI_Barrier(MPI_COMM_WORLD);
         std::filesystem::create_directories(dir);
+      }
+
+      /// Runs computed and reused, over all ranks (collective).
+      int total_computed() const
+      {
+        return dealii::Utilities::MPI::sum(computed, MPI_COMM_WORLD);
+      }
+      int total_reused() const
+      {
+        return dealii::Utilities::MPI::sum(reused, MPI_COMM_WORLD);
       }
 
       /// Runs (or reloads) the impacts at the given velocities, shared out
@@ -804,7 +818,9 @@ namespace usp::coupling
       auto relative_difference = [](double a, double b) { return b != 0 ? (a - b) / std::abs(b) : 0.0; };
 
       // 5. Records.
-      const double wall = folder.elapsed_seconds();
+      const double wall           = folder.elapsed_seconds();
+      const int    runs_computed  = runner.total_computed();
+      const int    runs_reused    = runner.total_reused();
       if (rank == 0)
         {
           H5Writer h5(folder.path("pipeline.h5"));
@@ -916,8 +932,8 @@ namespace usp::coupling
             .add("rms_vs_averaged_peak_relative_difference",
                  relative_difference(m_rms.peak_stress_Pa, m_avg.peak_stress_Pa))
             .add("velocity_nodes", static_cast<long long>(node_v.size()))
-            .add("impact_model_runs", runner.computed)
-            .add("impact_model_runs_reused", runner.reused)
+            .add("impact_model_runs", runs_computed)
+            .add("impact_model_runs_reused", runs_reused)
             .add("tolerance", pp.tolerance)
             .add("tolerance_met", tolerance_met)
             .add("interpolation_relative_error", interpolation_error)
@@ -963,7 +979,7 @@ namespace usp::coupling
              << discretisation_error << "; total " << estimated_error << " against a tolerance of "
              << pp.tolerance << (tolerance_met ? "" : " (node budget exhausted: tolerance not met)")
              << ".\n\n"
-             << "Cost: " << runner.computed << " impact model runs (" << runner.reused << " reused), "
+             << "Cost: " << runs_computed << " impact model runs (" << runs_reused << " reused), "
              << node_v.size() << " velocity nodes, " << wall << " s wall time.\n";
           if (pp.two_way)
             md << "\nTwo-way coupling (the chamber with the impact model's restitution for the sample): "
@@ -993,7 +1009,7 @@ namespace usp::coupling
         m_avg.compressive_depth_m * 1e6,
         m_mean.peak_stress_Pa / 1e6,
         100 * relative_difference(m_mean.peak_stress_Pa, m_avg.peak_stress_Pa),
-        runner.computed,
+        runs_computed,
         100 * estimated_error);
       folder.log(line);
 
