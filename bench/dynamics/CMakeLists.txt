@@ -1,0 +1,4 @@
+# bench_dynamics: collisions and events per second, memory (not a test).
+add_executable(bench_dynamics bench_dynamics.cc)
+target_link_libraries(bench_dynamics PRIVATE usp_dynamics)
+target_compile_options(bench_dynamics PRIVATE ${USP_WARNINGS})

@@ -1,0 +1,44 @@
+#pragma once
+// `usp chamber`: the parameter front end and the outputs of the chamber
+// simulation (dynamics/). The physics and its defaults are described in
+// docs/theory_chamber.md.
+#include <deal.II/base/parameter_handler.h>
+
+#include <vector>
+
+#include "common/parameters.h"
+#include "dynamics/chamber_parameters.h"
+#include "dynamics/simulation.h"
+#include "dynamics/statistics.h"
+
+namespace usp::coupling
+{
+  /// Declares subsections Chamber, Shot, Sonotrode, Restitution, Run,
+  /// Coverage and Output at the current subsection level.
+  void declare_chamber_parameters(dealii::ParameterHandler &prm);
+
+  /// Reads what declare_chamber_parameters declared (at the same level) and
+  /// checks the combinations; throws InputError naming the entry. The seed
+  /// is not read here (it is the top-level "Random seed": set p.seed).
+  dynamics::ChamberParameters parse_chamber_parameters(dealii::ParameterHandler &prm);
+
+  struct ChamberStageResult
+  {
+    std::vector<dynamics::SampleImpact> impacts; // after the warm-up
+    dynamics::ImpactStatistics statistics;
+    dynamics::EventCounts counts;
+    dynamics::SurfaceBalance balance;
+    double wall_seconds = 0;
+    double events_per_second = 0;       // events (collisions + cell crossings) per wall second
+    double impulse_balance = 0;         // time-averaged vertical impulse of all surfaces / weight
+    double power_in_W = 0;              // from the sonotrode
+    double power_dissipated_W = 0;      // in shot-shot, wall and sample contacts
+    double energy_ledger_residual_J = 0; // round-off check of the bookkeeping
+  };
+
+  /// Runs the chamber and writes ctx.folder/impacts.h5, summary.json and
+  /// the plots (if p.make_plots). The seed is ctx.seed.
+  ChamberStageResult run_chamber_stage(const dynamics::ChamberParameters &p, usp::RunContext &ctx);
+
+  usp::Subcommand chamber_subcommand();
+} // namespace usp::coupling

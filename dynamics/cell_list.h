@@ -1,0 +1,54 @@
+#pragma once
+// Cell lists: the box is cut into n_x n_y n_z cells at least one shot
+// diameter wide, so a shot can only touch shot in its own and the 26
+// neighbouring cells, and the cost of predicting a particle's events does not
+// grow with N. Each cell holds its members contiguously in a fixed number
+// of slots (doubled, and everything re-filed, when one overflows): a
+// neighbour scan then reads consecutive memory instead of chasing a linked
+// list, which was the largest cost of the event prediction. A particle
+// changes cell at a cell-crossing event, so the cell index always
+// follows from the event history, not from a rounded position.
+// Periodic axes need at least 3 cells so that the 27 neighbours are distinct.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace usp::dynamics
+{
+  class CellList
+  {
+  public:
+    CellList() = default;
+    /// box: edge lengths; min_width: smallest cell edge; target_width: the
+    /// wanted one (cells are as close to it as the box allows, never below min).
+    void setup(const std::array<double, 3> &box, const std::array<bool, 3> &periodic, double min_width,
+               double target_width, std::size_t n_particles);
+
+    int n(int axis) const { return dims[axis]; }
+    double width(int axis) const { return widths[axis]; }
+    std::size_t n_cells() const { return count.size(); }
+    int coordinate(int axis, double x) const;
+    int index(int ix, int iy, int iz) const { return (iz * dims[1] + iy) * dims[0] + ix; }
+    std::array<int, 3> coordinates(int c) const
+    {
+      return {{c % dims[0], (c / dims[0]) % dims[1], c / (dims[0] * dims[1])}};
+    }
+    double lower(int axis, int i) const { return i * widths[axis]; }
+    double upper(int axis, int i) const { return (i + 1) * widths[axis]; }
+
+    void insert(std::uint32_t p, int c);
+    void remove(std::uint32_t p);
+    int cell_of(std::uint32_t p) const { return cell[p]; }
+    /// Members of cell c: members(c)[0 .. size(c)).
+    const std::uint32_t *members(int c) const { return slots.data() + static_cast<std::size_t>(c) * capacity; }
+    std::uint32_t size(int c) const { return count[c]; }
+
+  private:
+    void grow();
+    std::array<int, 3> dims{{1, 1, 1}};
+    std::array<double, 3> widths{{1, 1, 1}};
+    std::size_t capacity = 8;
+    std::vector<std::uint32_t> slots, count, slot_of;
+    std::vector<std::int32_t> cell;
+  };
+} // namespace usp::dynamics

@@ -1,0 +1,171 @@
+#pragma once
+// Event-driven dynamics of the shot in the chamber (model.md section 2).
+//
+// Between events every shot flies on a parabola, r(t) = r_i + v_i s + a s^2/2,
+// a = (0, 0, -g), s = t - t_i. Particles are advanced lazily: each stores
+// (r_i, v_i) at its own last event time t_i and is moved only when it takes
+// part in an event. Events: shot-shot contact (|r_b - r_a| = D while
+// approaching, the gravity terms cancel so this is a quadratic in s), side
+// wall, sample (TOP, z = H - R), sonotrode (BOT, sonotrode.h) and cell
+// crossings (cell_list.h).
+//
+// Collision rules, C from restitution.h, mu the tangential restitution:
+//   shot-shot (equal masses, n from a to b, u = (v_a - v_b).n > 0,
+//   g_t = (v_a - v_b) - u n):
+//       v_a -= (1 + C(u))/2 u n + (1 - mu)/2 g_t,   v_b += the same;
+//   fixed surface with normal n, plate velocity w (0 except the sonotrode),
+//   u = -(v - w).n > 0:
+//       (v - w).n <- C(u) u,   tangential part of v <- mu (tangential part).
+// Below `elastic_below` a contact is elastic (C = 1, mu = 1): the
+// regularisation against inelastic collapse.
+//
+// Stability rules, applied where the events are made: an approaching pair
+// that overlaps by round-off collides now; a receding one never collides; a
+// plate contact needs G' < 0; each event is re-validated (owner and partner
+// counters) when it reaches the top of the calendar. Every contact reverses
+// the normal relative velocity strictly, so no event can repeat at the same
+// instant.
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "dynamics/cell_list.h"
+#include "dynamics/chamber_parameters.h"
+#include "dynamics/event_queue.h"
+#include "dynamics/sonotrode.h"
+
+namespace usp::dynamics
+{
+  /// The shot cannot be placed (too many for the chamber, or no room left).
+  class PlacementError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /// One impact on the sample (TOP).
+  struct SampleImpact
+  {
+    double time = 0;              // s
+    std::uint32_t shot = 0;       // shot id
+    double x = 0, y = 0;          // impact point on the sample, m
+    Eigen::Vector3d velocity_before = Eigen::Vector3d::Zero(); // m/s
+    Eigen::Vector3d velocity_after = Eigen::Vector3d::Zero();  // m/s
+    double normal_velocity = 0;   // Vz before, m/s (> 0)
+    double angle_deg = 0;         // incidence: 0 normal, 90 grazing
+  };
+
+  struct EventCounts
+  {
+    std::uint64_t pair = 0, wall = 0, top = 0, bot = 0, cell = 0;
+    std::uint64_t stale = 0;           // dropped invalid calendar entries
+    std::uint64_t repredicted = 0;     // owners re-predicted after their partner changed
+    std::uint64_t sonotrode_steps = 0; // safe steps of the exact root search
+    std::uint64_t regularised = 0;     // contacts made elastic by `elastic_below`
+    std::uint64_t collisions() const { return pair + wall + top + bot; }
+    std::uint64_t events() const { return collisions() + cell; }
+  };
+
+  /// Per-surface ledger over the statistics window (t >= warm-up).
+  struct SurfaceBalance
+  {
+    std::array<std::uint64_t, n_surfaces> contacts{};
+    std::array<double, n_surfaces> energy_change{}; // J given to the shot (< 0: dissipated)
+    std::array<double, n_surfaces> impulse_z{};     // N s given to the shot along +z
+    double pair_virial = 0; // sum over shot-shot contacts of r_ab . (momentum given to b), J s (pressure)
+  };
+
+  class Simulation
+  {
+  public:
+    /// Places the shot at random (seeded), throws PlacementError.
+    explicit Simulation(const ChamberParameters &parameters);
+
+    /// Replaces the state at the current time (tests, restarts).
+    void set_state(const std::vector<Eigen::Vector3d> &positions, const std::vector<Eigen::Vector3d> &velocities);
+
+    /// Processes events up to time t (inclusive); then time() == t.
+    /// `progress(time)` is called about every `progress_events` events.
+    void run_until(double t, const std::function<void(double)> &progress = {}, std::uint64_t progress_events = 200000);
+    /// Processes the next event if it is not later than `limit`; false otherwise.
+    bool step(double limit);
+
+    double time() const { return now; }
+    std::size_t size() const { return particles.size(); }
+    Eigen::Vector3d position(std::size_t i) const;
+    Eigen::Vector3d velocity(std::size_t i) const;
+    double kinetic_energy() const;
+    double potential_energy() const; // m g z, z of the centre
+    /// E(now) - E(0) - (sum of the energy changes at all contacts): round-off only.
+    double energy_ledger_residual() const;
+
+    const ChamberParameters &parameters() const { return prm; }
+    const EventCounts &counts() const { return count; }
+    const SurfaceBalance &balance() const { return ledger; }
+    const std::vector<SampleImpact> &impacts() const { return sample_impacts; }
+    void clear_impacts() { sample_impacts.clear(); }
+    void set_record_impacts(bool on) { record_impacts = on; }
+    std::size_t calendar_size() const { return queue.size(); }
+    const CellList &cells() const { return grid; }
+
+    /// Largest overlap 1 - |r_a - r_b| / D over all touching pairs (0: none).
+    double max_overlap() const;
+    /// Smallest gap between a shot and the plate, in m (exact model: the
+    /// moving surface), +inf without a plate.
+    double min_plate_gap() const;
+    /// Every shot that moves has a live event of its own in the calendar
+    /// (the invariant the lazy invalidation rests on); O(N + calendar).
+    bool calendar_consistent() const;
+    /// True if some shot is outside the box (walls) by more than tol (m).
+    bool outside_box(double tol) const;
+
+  private:
+    struct Particle
+    {
+      Eigen::Vector3d r, v; // at time t
+      double t;
+      std::uint32_t counter;
+    };
+
+    void setup_cells();
+    void place_randomly();
+    void rebuild_calendar();
+    void advance(std::uint32_t i);
+    void predict(std::uint32_t i);
+    void execute(const Event &e);
+    void collide_pair(std::uint32_t a, std::uint32_t b);
+    void collide_surface(std::uint32_t i, int surface, int axis, bool upper);
+    void book(int surface, double e_before, double e_after, double dvz);
+    double restitution(int surface, double u);
+    int box_cell(const Eigen::Vector3d &r) const;
+
+    ChamberParameters prm;
+    double radius, diameter, mass;
+    Eigen::Vector3d acc;
+    std::array<double, 3> box;
+    std::array<bool, 3> periodic;
+    SonotrodeMotion plate;
+    bool has_plate; // z is a wall axis
+
+    std::vector<Particle> particles;
+    CellList grid;
+    EventQueue queue;
+    double now = 0;
+    EventCounts count;
+    SurfaceBalance ledger;
+    double energy_initial = 0, energy_contacts = 0;
+    bool record_impacts = true;
+    std::vector<SampleImpact> sample_impacts;
+  };
+
+  /// Uniform double in [0, 1) from 53 random bits: the same on every
+  /// standard library (std::uniform_real_distribution is not).
+  inline double uniform01(std::mt19937_64 &rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+  /// Standard normal variate (Box-Muller on uniform01), portable likewise.
+  double standard_normal(std::mt19937_64 &rng);
+} // namespace usp::dynamics

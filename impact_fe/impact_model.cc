@@ -1,0 +1,717 @@
+// The axisymmetric impact model.
+//
+// Equilibrium (quasi-static target, body forces and inertia neglected: the
+// contact lasts microseconds, an elastic wave crosses the plastic zone in
+// nanoseconds), in cylindrical coordinates (r, z, theta), displacement
+// u = (u_r, u_z):
+//     int_Omega sigma(eps(u)) : eps(v) 2 pi r dA = 0   for all admissible v,
+//     eps_rr = du_r/dr, eps_zz = du_z/dz, eps_rz = (du_r/dz + du_z/dr)/2,
+//     eps_tt = u_r / r (the hoop strain),
+// with u_r = 0 on the axis, u = 0 on the bottom, the far side free, and
+// on the top surface z = 0 the rigid sphere of radius R whose lowest point
+// sits at z = -delta:
+//     g(r) = z_s(r) - u_z(r, 0) >= 0,   z_s(r) = -delta + R - sqrt(R^2 - r^2),
+//     P >= 0,  g P = 0   (frictionless unilateral contact),
+// P the nodal contact force. The 2 pi r weight makes every nodal force a
+// force in newtons on the whole ring.
+//
+// Contact is a primal-dual active set on the surface nodes of u_z (step-41
+// idea): a node enters the active set when it penetrates (g < 0), leaves it
+// when its reaction pulls (P < 0); active nodes get u_z = z_s(r) as a fixed
+// value of the Newton increment. One Newton loop updates plasticity and the
+// active set together and stops when the set no longer changes and the
+// residual on the free unknowns is below tolerance.
+//
+// The shot: m delta'' = -F(delta, history), F = sum of P over the active
+// nodes, integrated by velocity Verlet (second order, symplectic, so an
+// elastic impact returns its energy to O(dt^2)), with F taken from the
+// converged target state at the predicted delta. Steps: a fraction of the
+// estimated contact time, reduced near separation (where the force is
+// steep in time), halved on a Newton failure. The end of contact is located
+// by extrapolating F^(2/3), which is linear in delta for a Hertzian unload.
+// After separation the target is brought to equilibrium without contact:
+// the residual state (elastic unloading, plastic strains kept).
+#include "impact_fe/impact_model.h"
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/vector.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/fe_field_function.h>
+#include <deal.II/numerics/matrix_tools.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "common/errors.h"
+#include "impact_fe/j2_plasticity.h"
+
+namespace usp::impact_fe
+{
+  using namespace dealii;
+
+  namespace
+  {
+    /// Cell sizes from 0 to TOTAL: N_FINE equal cells up to FINE, then a
+    /// geometric growth by Q, the graded part scaled to end at TOTAL.
+    std::vector<double> graded_spacing(double fine, int n_fine, double total, double q)
+    {
+      std::vector<double> h(n_fine, fine / n_fine);
+      std::vector<double> graded;
+      double x = fine, hk = fine / n_fine;
+      while (x < total - 1e-12 * total)
+        {
+          hk *= q;
+          graded.push_back(hk);
+          x += hk;
+        }
+      if (graded.size() > 1 && x - total > 0.5 * graded.back())
+        {
+          x -= graded.back();
+          graded.pop_back();
+        }
+      double sum = 0;
+      for (double g : graded)
+        sum += g;
+      for (double g : graded)
+        h.push_back(g * (total - fine) / sum);
+      return h;
+    }
+
+    std::string format(const char *fmt, double a, double b = 0, double c = 0, double d = 0)
+    {
+      char buf[256];
+      std::snprintf(buf, sizeof(buf), fmt, a, b, c, d);
+      return buf;
+    }
+
+    struct SurfaceNode
+    {
+      types::global_dof_index dof; // u_z
+      double r;
+    };
+  } // namespace
+
+  class AxisymmetricImpact
+  {
+  public:
+    AxisymmetricImpact(const ImpactParameters &p, double v0, std::function<void(const std::string &)> log);
+    ImpactResult run(const std::string &vtu_file);
+
+  private:
+    const ImpactParameters &p;
+    const double v0;
+    std::function<void(const std::string &)> log;
+    J2Plasticity material;
+    const double R, mass, a_est, t_est;
+    double target_radius = 0, target_depth = 0, force_scale = 0;
+
+    Triangulation<2> triangulation;
+    FESystem<2> fe;
+    DoFHandler<2> dof_handler;
+    QGauss<2> quadrature;
+    SparsityPattern sparsity;
+    SparseMatrix<double> system_matrix;
+    Vector<double> solution, f_int;
+    std::map<types::global_dof_index, double> dirichlet; // homogeneous, for the increment
+    std::vector<SurfaceNode> surface;
+    std::vector<char> active;
+
+    std::vector<PlasticState> history, trial;
+    std::vector<Tensor2> stress_history, stress_trial;
+    std::vector<double> qp_weight; // 2 pi r JxW
+    double time_assembly = 0, time_solve = 0;
+    int factorizations = 0;
+    // A sparse direct solver: at a few thousand unknowns in 2-D it beats
+    // any iterative one, and the tangent of a contact problem with
+    // plasticity is badly conditioned. (Tried: GMRES preconditioned by the
+    // LU of an earlier tangent; slower, the triangular solves cost a third
+    // of a factorisation here.)
+    std::unique_ptr<SparseDirectUMFPACK> lu;
+    void solve_linear(Vector<double> &du, const Vector<double> &rhs);
+
+    void make_mesh();
+    void setup_system();
+    void assemble(double dt, bool matrix);
+    bool solve_equilibrium(double delta, double dt, bool contact, int &iterations);
+    double gap_target(double r, double delta) const;
+    double contact_force() const;
+    double contact_radius(double delta) const;
+    void commit_step(double &plastic_work, double &max_vm, double &max_peeq);
+    double elastic_energy() const;
+    void extract_profiles(ImpactResult &res, double print_radius, const std::string &vtu_file);
+  };
+
+  AxisymmetricImpact::AxisymmetricImpact(const ImpactParameters &p_, double v, std::function<void(const std::string &)> lg)
+    : p(p_)
+    , v0(v)
+    , log(std::move(lg))
+    , material(p_.target)
+    , R(p_.shot_radius())
+    , mass(p_.shot_mass())
+    , a_est(estimated_contact_radius(p_, v))
+    , t_est(estimated_contact_time(p_, v))
+    , fe(FE_Q<2>(p_.fe_degree), 2)
+    , dof_handler(triangulation)
+    , quadrature(p_.fe_degree + 1)
+  {
+    if (!log)
+      log = [](const std::string &) {};
+  }
+
+  void AxisymmetricImpact::make_mesh()
+  {
+    // A tensor grid: uniform cells over the fine zone (where the contact and
+    // the plastic zone are), geometrically growing cells out to the far
+    // boundaries. The profile must lie inside the target.
+    target_radius = p.target_size * a_est;
+    target_depth = std::max(p.target_size * a_est, 1.5 * p.profile_depth_m);
+    const double h = a_est / p.cells_per_contact_radius;
+    const int nr = std::max(1, int(std::lround(p.fine_zone_radius * a_est / h)));
+    const double fine_depth = std::max(p.fine_zone_depth * a_est, 0.0);
+    const int nz = std::max(1, int(std::lround(fine_depth / h)));
+    const std::vector<double> hr = graded_spacing(nr * h, nr, target_radius, p.grading_ratio);
+    std::vector<double> hz = graded_spacing(nz * h, nz, target_depth, p.grading_ratio);
+    std::reverse(hz.begin(), hz.end()); // from the bottom up
+    GridGenerator::subdivided_hyper_rectangle(triangulation, {hr, hz}, Point<2>(0, -target_depth),
+                                              Point<2>(target_radius, 0), true);
+    // colorize: 0 axis (r = 0), 1 far side, 2 bottom, 3 top surface
+    if (p.refinement_level > 0)
+      triangulation.refine_global(p.refinement_level);
+  }
+
+  void AxisymmetricImpact::setup_system()
+  {
+    dof_handler.distribute_dofs(fe);
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    sparsity.copy_from(dsp);
+    system_matrix.reinit(sparsity);
+    solution.reinit(dof_handler.n_dofs());
+    f_int.reinit(dof_handler.n_dofs());
+
+    const FEValuesExtractors::Vector u(0);
+    VectorTools::interpolate_boundary_values(dof_handler, 0, Functions::ZeroFunction<2>(2), dirichlet,
+                                             ComponentMask(std::vector<bool>{true, false}));
+    VectorTools::interpolate_boundary_values(dof_handler, 2, Functions::ZeroFunction<2>(2), dirichlet);
+
+    std::vector<Point<2>> support(dof_handler.n_dofs());
+    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, support);
+    const IndexSet z_dofs = DoFTools::extract_dofs(dof_handler, ComponentMask(std::vector<bool>{false, true}));
+    for (const auto d : z_dofs)
+      if (std::abs(support[d][1]) < 1e-9 * target_depth && support[d][0] < 0.9 * R)
+        surface.push_back({d, support[d][0]});
+    std::sort(surface.begin(), surface.end(), [](const SurfaceNode &a, const SurfaceNode &b) { return a.r < b.r; });
+    active.assign(surface.size(), 0);
+
+    const std::size_t nq = triangulation.n_active_cells() * quadrature.size();
+    history.assign(nq, PlasticState());
+    trial = history;
+    stress_history.assign(nq, Tensor2());
+    stress_trial = stress_history;
+    qp_weight.assign(nq, 0.0);
+    // A force below which the residual is round-off: a small fraction of the
+    // force that presses a Hertz contact of radius a_est.
+    force_scale = 1e-6 * p.effective_modulus() * a_est * a_est;
+  }
+
+  double AxisymmetricImpact::gap_target(double r, double delta) const
+  {
+    return -delta + R - std::sqrt(std::max(R * R - r * r, 0.0));
+  }
+
+  void AxisymmetricImpact::assemble(double dt, bool matrix)
+  {
+    FEValues<2> fe_values(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
+    const unsigned int n = fe.n_dofs_per_cell(), nq = quadrature.size();
+    FullMatrix<double> cell_matrix(n, n);
+    Vector<double> cell_f(n);
+    std::vector<types::global_dof_index> dofs(n);
+    std::vector<Tensor2> eps_i(n), Ceps(n);
+    Tensor4 tangent;
+    if (matrix)
+      system_matrix = 0;
+    f_int = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        cell->get_dof_indices(dofs);
+        cell_matrix = 0;
+        cell_f = 0;
+        for (unsigned int q = 0; q < nq; ++q)
+          {
+            const std::size_t k = cell->active_cell_index() * nq + q;
+            const double r = fe_values.quadrature_point(q)[0];
+            const double w = 2 * M_PI * r * fe_values.JxW(q);
+            qp_weight[k] = w;
+            Tensor2 eps;
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                const unsigned int c = fe.system_to_component_index(i).first;
+                const Tensor<1, 2> g = fe_values.shape_grad_component(i, q, c);
+                Tensor2 e;
+                if (c == 0)
+                  {
+                    e[0][0] = g[0];
+                    e[2][2] = fe_values.shape_value_component(i, q, c) / r;
+                    e[0][1] = 0.5 * g[1];
+                  }
+                else
+                  {
+                    e[1][1] = g[1];
+                    e[0][1] = 0.5 * g[0];
+                  }
+                eps_i[i] = e;
+                eps += solution(dofs[i]) * e;
+              }
+            const Tensor2 sigma =
+              material.project_to_yield_surface(eps, history[k], dt, trial[k], matrix ? &tangent : nullptr);
+            stress_trial[k] = sigma;
+            for (unsigned int i = 0; i < n; ++i)
+              cell_f(i) += (eps_i[i] * sigma) * w;
+            if (matrix)
+              {
+                for (unsigned int j = 0; j < n; ++j)
+                  Ceps[j] = tangent * eps_i[j];
+                for (unsigned int i = 0; i < n; ++i)
+                  for (unsigned int j = 0; j < n; ++j)
+                    cell_matrix(i, j) += (eps_i[i] * Ceps[j]) * w;
+              }
+          }
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            f_int(dofs[i]) += cell_f(i);
+            if (matrix)
+              for (unsigned int j = 0; j < n; ++j)
+                system_matrix.add(dofs[i], dofs[j], cell_matrix(i, j));
+          }
+      }
+  }
+
+  double AxisymmetricImpact::contact_force() const
+  {
+    double F = 0;
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      if (active[i])
+        F -= f_int(surface[i].dof);
+    return F;
+  }
+
+  double AxisymmetricImpact::contact_radius(double delta) const
+  {
+    // Between the last active node and the next free one, the gap of a
+    // Hertzian contact grows as (r - a)^(3/2): fit it through the first two
+    // free nodes, and keep a inside the bracket.
+    int last = -1;
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      if (active[i])
+        last = int(i);
+    if (last < 0)
+      return 0;
+    if (std::size_t(last + 2) >= surface.size())
+      return surface[last].r;
+    const double r0 = surface[last].r, r1 = surface[last + 1].r, r2 = surface[last + 2].r;
+    const double g1 = gap_target(r1, delta) - solution(surface[last + 1].dof);
+    const double g2 = gap_target(r2, delta) - solution(surface[last + 2].dof);
+    if (!(g1 > 0 && g2 > g1))
+      return 0.5 * (r0 + r1);
+    const double k = std::pow(g1 / g2, 2.0 / 3.0);
+    const double a = (r1 - k * r2) / (1 - k);
+    return std::min(std::max(a, r0), r1);
+  }
+
+  bool AxisymmetricImpact::solve_equilibrium(double delta, double dt, bool contact, int &iterations)
+  {
+    Vector<double> du(dof_handler.n_dofs()), rhs(dof_handler.n_dofs());
+    int changes_seen = 0;
+    for (int it = 0; it < p.max_newton_iterations; ++it)
+      {
+        auto t0 = std::chrono::steady_clock::now();
+        try
+          {
+            assemble(dt, true);
+          }
+        catch (const SolverError &)
+          {
+            return false; // a return mapping that fails: cut the step
+          }
+        time_assembly += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        // Active set update from the current state.
+        int changed = 0;
+        double gap_error = 0;
+        for (std::size_t i = 0; i < surface.size(); ++i)
+          {
+            const double g = gap_target(surface[i].r, delta) - solution(surface[i].dof);
+            const double P = -f_int(surface[i].dof);
+            char now = contact && (active[i] ? (P > 0 || g < 0) : g < 0);
+            // A node that flip-flops in late iterations is kept: the
+            // remaining error is one node's share of the force.
+            if (now != active[i] && changes_seen > 3 * int(surface.size()))
+              now = active[i];
+            if (now != active[i])
+              ++changed;
+            active[i] = now;
+            if (now)
+              gap_error = std::max(gap_error, std::abs(g));
+          }
+        changes_seen += changed;
+        std::map<types::global_dof_index, double> fixed = dirichlet;
+        double residual = 0, reference = force_scale;
+        for (std::size_t i = 0; i < surface.size(); ++i)
+          if (active[i])
+            {
+              fixed[surface[i].dof] = gap_target(surface[i].r, delta) - solution(surface[i].dof);
+              reference += std::abs(f_int(surface[i].dof));
+            }
+        for (types::global_dof_index d = 0; d < dof_handler.n_dofs(); ++d)
+          if (fixed.find(d) == fixed.end())
+            residual += f_int(d) * f_int(d);
+        residual = std::sqrt(residual);
+        iterations = it;
+        log(format("  step newton %.0f: residual %.3e of %.3e, %.0f active set changes", it, residual, reference,
+                   changed));
+        if (changed == 0 && residual < p.newton_tolerance * reference && gap_error < 1e-12 * a_est)
+          return true;
+        if (!std::isfinite(residual))
+          return false;
+        for (types::global_dof_index d = 0; d < dof_handler.n_dofs(); ++d)
+          rhs(d) = -f_int(d);
+        du = 0;
+        MatrixTools::apply_boundary_values(fixed, system_matrix, du, rhs, true);
+        t0 = std::chrono::steady_clock::now();
+        solve_linear(du, rhs);
+        time_solve += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        solution += du;
+      }
+    return false;
+  }
+
+  void AxisymmetricImpact::solve_linear(Vector<double> &du, const Vector<double> &rhs)
+  {
+    if (rhs.l2_norm() == 0)
+      {
+        du = 0;
+        return;
+      }
+    lu = std::make_unique<SparseDirectUMFPACK>();
+    lu->initialize(system_matrix);
+    ++factorizations;
+    lu->vmult(du, rhs);
+  }
+
+  void AxisymmetricImpact::commit_step(double &plastic_work, double &max_vm, double &max_peeq)
+  {
+    for (std::size_t k = 0; k < history.size(); ++k)
+      {
+        const Tensor2 deps_p = trial[k].plastic_strain - history[k].plastic_strain;
+        plastic_work += 0.5 * ((stress_history[k] + stress_trial[k]) * deps_p) * qp_weight[k];
+        const Tensor2 s = deviator(stress_trial[k]);
+        max_vm = std::max(max_vm, std::sqrt(1.5) * s.norm());
+        max_peeq = std::max(max_peeq, trial[k].equivalent_plastic_strain);
+      }
+    history = trial;
+    stress_history = stress_trial;
+  }
+
+  double AxisymmetricImpact::elastic_energy() const
+  {
+    // 1/2 sigma : eps_e = 1/2 sigma : C^-1 sigma, from the stress alone.
+    const double K = material.bulk_modulus(), G = material.shear_modulus();
+    double U = 0;
+    for (std::size_t k = 0; k < history.size(); ++k)
+      {
+        const Tensor2 &s = stress_history[k];
+        const double pr = trace(s) / 3.0;
+        const Tensor2 d = deviator(s);
+        U += 0.5 * (pr * pr / K + (d * d) / (2 * G)) * qp_weight[k];
+      }
+    return U;
+  }
+
+  void AxisymmetricImpact::extract_profiles(ImpactResult &res, double print_radius, const std::string &vtu_file)
+  {
+    // The quadrature-point fields, L2-projected (r-weighted) onto continuous
+    // scalar elements of the same degree, are then read at any point.
+    FE_Q<2> fe_s(p.fe_degree);
+    DoFHandler<2> dh_s(triangulation);
+    dh_s.distribute_dofs(fe_s);
+    DynamicSparsityPattern dsp(dh_s.n_dofs());
+    DoFTools::make_sparsity_pattern(dh_s, dsp);
+    SparsityPattern sp;
+    sp.copy_from(dsp);
+    SparseMatrix<double> mass_matrix(sp);
+    const int n_fields = 5; // rr, zz, tt, rz, peeq
+    std::vector<Vector<double>> field(n_fields, Vector<double>(dh_s.n_dofs()));
+    FEValues<2> fv(fe_s, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    const unsigned int n = fe_s.n_dofs_per_cell(), nq = quadrature.size();
+    std::vector<types::global_dof_index> dofs(n);
+    for (const auto &cell : dh_s.active_cell_iterators())
+      {
+        fv.reinit(cell);
+        cell->get_dof_indices(dofs);
+        for (unsigned int q = 0; q < nq; ++q)
+          {
+            const std::size_t k = cell->active_cell_index() * nq + q;
+            const double w = fv.quadrature_point(q)[0] * fv.JxW(q);
+            const Tensor2 &s = stress_history[k];
+            const double values[n_fields] = {s[0][0], s[1][1], s[2][2], s[0][1],
+                                             history[k].equivalent_plastic_strain};
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                const double phi_i = fv.shape_value(i, q);
+                for (unsigned int j = 0; j < n; ++j)
+                  mass_matrix.add(dofs[i], dofs[j], phi_i * fv.shape_value(j, q) * w);
+                for (int f = 0; f < n_fields; ++f)
+                  field[f](dofs[i]) += phi_i * values[f] * w;
+              }
+          }
+      }
+    SparseDirectUMFPACK direct;
+    direct.initialize(mass_matrix);
+    for (auto &f : field)
+      direct.solve(f);
+
+    // Points on the axis and the surface are nudged inside by a tiny
+    // fraction of a cell, so that the cell search never straddles the boundary.
+    Functions::FEFieldFunction<2> rr(dh_s, field[0]), zz(dh_s, field[1]), pe(dh_s, field[4]);
+    const double nudge = 1e-8 * a_est;
+    const auto inside = [&](double r, double depth) {
+      return Point<2>(std::max(r, nudge), -std::min(std::max(depth, nudge), target_depth - nudge));
+    };
+    const int np = p.profile_points;
+    res.depth_m.resize(np);
+    res.sigma_rr_centre_Pa.resize(np);
+    res.sigma_zz_centre_Pa.resize(np);
+    res.peeq_centre.resize(np);
+    for (int i = 0; i < np; ++i)
+      {
+        res.depth_m[i] = p.profile_depth_m * i / (np - 1);
+        const Point<2> x = inside(0, res.depth_m[i]);
+        res.sigma_rr_centre_Pa[i] = rr.value(x);
+        res.sigma_zz_centre_Pa[i] = zz.value(x);
+        // the projection of a field that is zero over most of the domain
+        // undershoots a little where it starts: peeq cannot be negative
+        res.peeq_centre[i] = std::max(pe.value(x), 0.0);
+      }
+    // Mean over the print disc: (2/a^2) int_0^a sigma_rr r dr, Gauss in r.
+    const QGauss<1> g(8);
+    res.sigma_rr_print_average_Pa.assign(np, 0.0);
+    for (unsigned int j = 0; j < g.size(); ++j)
+      {
+        const double r = print_radius * g.point(j)[0];
+        for (int i = 0; i < np; ++i)
+          res.sigma_rr_print_average_Pa[i] +=
+            2 * rr.value(inside(r, res.depth_m[i])) * r * g.weight(j) / print_radius;
+      }
+
+    if (!vtu_file.empty())
+      {
+        DataOut<2> out;
+        out.attach_dof_handler(dof_handler);
+        std::vector<DataComponentInterpretation::DataComponentInterpretation> vec(
+          2, DataComponentInterpretation::component_is_part_of_vector);
+        out.add_data_vector(solution, std::vector<std::string>{"displacement_m", "displacement_m"},
+                            DataOut<2>::type_dof_data, vec);
+        const char *names[n_fields] = {"sigma_rr_Pa", "sigma_zz_Pa", "sigma_tt_Pa", "sigma_rz_Pa", "peeq"};
+        for (int f = 0; f < n_fields; ++f)
+          out.add_data_vector(dh_s, field[f], names[f]);
+        out.build_patches(p.fe_degree);
+        std::ofstream file(vtu_file);
+        out.write_vtu(file);
+      }
+  }
+
+  ImpactResult AxisymmetricImpact::run(const std::string &vtu_file)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    make_mesh();
+    setup_system();
+    ImpactResult res;
+    res.impact_velocity_m_s = v0;
+    res.dofs = int(dof_handler.n_dofs());
+    res.estimated_contact_radius_m = a_est;
+    res.kinetic_energy_in_J = 0.5 * mass * v0 * v0;
+    log(format("impact %.4g m/s: %.0f cells, %.0f dofs, estimated contact radius %.4g m", v0,
+               triangulation.n_active_cells(), dof_handler.n_dofs(), a_est) +
+        format(", contact time %.4g s", t_est));
+
+    const double dt_base = t_est / p.steps_per_contact_time;
+    double t = 0, delta = 0, vel = v0, acc = 0, F = 0, dt = dt_base;
+    double plastic_work = 0, max_vm = 0, max_peeq = 0, F_peak = 0, delta_max = 0, a_at_peak = 0;
+    double t_prev = 0, delta_prev = 0, F_prev = 0, vel_prev = v0;
+    bool separated = false;
+    int cuts_in_a_row = 0;
+    res.history_time_s.push_back(0);
+    res.history_force_N.push_back(0);
+    res.history_penetration_m.push_back(0);
+    Vector<double> u_saved = solution;
+    std::vector<char> active_saved = active;
+    while (!separated)
+      {
+        if (res.time_steps >= p.max_steps)
+          throw SolverError("impact: no separation after " + std::to_string(p.max_steps) +
+                            " time steps ('Time stepping/Maximum steps')");
+        // Near separation the force drops steeply in time: smaller steps.
+        const double dt_goal = (vel < 0 && F < 0.3 * F_peak) ? 0.25 * dt_base : dt_base;
+        dt = std::min(dt_goal, dt);
+        const double delta_new = delta + vel * dt + 0.5 * acc * dt * dt;
+        int its = 0;
+        u_saved = solution;
+        active_saved = active;
+        if (!solve_equilibrium(delta_new, dt, true, its))
+          {
+            solution = u_saved;
+            active = active_saved;
+            ++res.step_cuts;
+            if (++cuts_in_a_row > p.max_step_cuts)
+              throw SolverError(format("impact: Newton iterations failed at t = %.4g s after %.0f step cuts "
+                                       "(dt = %.3g s); try 'Time stepping/Maximum step cuts' or a finer mesh",
+                                       t, double(p.max_step_cuts), dt));
+            dt *= 0.5;
+            log(format("  Newton failure at t = %.4g s, step cut to %.3g s", t, dt));
+            continue;
+          }
+        cuts_in_a_row = 0;
+        res.newton_iterations += its;
+        ++res.time_steps;
+        const double F_new = contact_force();
+        const double acc_new = -F_new / mass;
+        const double vel_new = vel + 0.5 * (acc + acc_new) * dt;
+        commit_step(plastic_work, max_vm, max_peeq);
+        if (vel > 0 && vel_new <= 0 && acc_new < 0)
+          delta_max = std::max(delta_max, delta_new - vel_new * vel_new / (2 * acc_new));
+        delta_max = std::max(delta_max, delta_new);
+        const double a_now = contact_radius(delta_new);
+        res.max_contact_radius_m = std::max(res.max_contact_radius_m, a_now);
+        if (F_new > F_peak)
+          {
+            F_peak = F_new;
+            a_at_peak = a_now;
+          }
+        t_prev = t;
+        delta_prev = delta;
+        F_prev = F;
+        vel_prev = vel;
+        t += dt;
+        delta = delta_new;
+        vel = vel_new;
+        acc = acc_new;
+        F = F_new;
+        // growth back towards the base step after a cut
+        dt = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
+        log(format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
+            format("v = %.5g m/s, %.0f Newton iterations", vel, its));
+        res.history_time_s.push_back(t);
+        res.history_force_N.push_back(F);
+        res.history_penetration_m.push_back(delta);
+        if (F <= 0 && F_peak > 0 && vel < 0)
+          separated = true;
+      }
+    (void)t_prev;
+    (void)delta_prev;
+    (void)vel_prev;
+    // The step that ended the contact: the end lies between the last
+    // positive-force state (t_b, delta_b, F_b, v_b) and now. F^(2/3) is
+    // linear in delta on a Hertzian unload: extrapolate it from the two
+    // last positive-force states; the velocity change over the rest of the
+    // contact is the impulse of F_b (1 - s)^(3/2), 0.4 F_b tau.
+    {
+      const std::size_t nh = res.history_force_N.size();
+      const double t_b = res.history_time_s[nh - 2], d_b = res.history_penetration_m[nh - 2],
+                   F_b = res.history_force_N[nh - 2];
+      double tau = t - t_b;
+      if (nh >= 3 && res.history_force_N[nh - 3] > F_b && F_b > 0)
+        {
+          const double d_a = res.history_penetration_m[nh - 3], F_a = res.history_force_N[nh - 3];
+          const double ka = std::pow(F_a, 2.0 / 3.0), kb = std::pow(F_b, 2.0 / 3.0);
+          const double d_sep = d_b - kb * (d_a - d_b) / (ka - kb);
+          const double v_b = vel_prev;
+          if (v_b < 0)
+            tau = std::min(std::max((d_sep - d_b) / v_b, 0.0), t - t_b);
+        }
+      res.contact_time_s = t_b + tau;
+      res.rebound_velocity_m_s = -(vel_prev - 0.4 * F_b / mass * tau);
+      (void)F_prev;
+    }
+
+    // Residual state: no contact, equilibrium with the plastic strains kept.
+    std::fill(active.begin(), active.end(), 0);
+    int its = 0;
+    if (!solve_equilibrium(0, 1.0, false, its))
+      throw SolverError("impact: the residual state (no contact) did not reach equilibrium");
+    res.newton_iterations += its;
+    commit_step(plastic_work, max_vm, max_peeq);
+
+    if (res.max_contact_radius_m > 0.25 * target_radius)
+      throw InputError(format("entry 'Mesh/Target size' = %.4g: the target (radius %.4g m) is too small for the "
+                              "print (contact radius %.4g m); it must be at least 4 contact radii",
+                              p.target_size, target_radius, res.max_contact_radius_m));
+    if (res.max_contact_radius_m > p.fine_zone_radius * a_est)
+      log(format("  warning: the contact radius %.4g m left the fine zone (%.4g m): refine 'Mesh/Fine zone radius'",
+                 res.max_contact_radius_m, p.fine_zone_radius * a_est));
+
+    res.peak_force_N = F_peak;
+    res.max_penetration_m = delta_max;
+    res.print_diameter_m = 2 * a_at_peak;
+    res.restitution = res.rebound_velocity_m_s / v0;
+    res.kinetic_energy_out_J = 0.5 * mass * res.rebound_velocity_m_s * res.rebound_velocity_m_s;
+    res.plastic_work_J = plastic_work;
+    res.elastic_energy_J = elastic_energy();
+    res.max_von_mises_Pa = max_vm;
+    res.max_peeq = max_peeq;
+    res.print_depth_m = -solution(surface.front().dof);
+
+    extract_profiles(res, std::max(a_at_peak, 1e-12), vtu_file);
+    // Peak compressive sigma_rr on the axis, and the depth below it where
+    // the stress turns tensile (linear interpolation between grid points).
+    std::size_t imin = 0;
+    for (std::size_t i = 0; i < res.depth_m.size(); ++i)
+      if (res.sigma_rr_centre_Pa[i] < res.sigma_rr_centre_Pa[imin])
+        imin = i;
+    res.peak_residual_stress_Pa = res.sigma_rr_centre_Pa[imin];
+    res.depth_of_peak_m = res.depth_m[imin];
+    res.compressive_depth_m = res.depth_m.back();
+    for (std::size_t i = imin; i + 1 < res.depth_m.size(); ++i)
+      if (res.sigma_rr_centre_Pa[i] < 0 && res.sigma_rr_centre_Pa[i + 1] >= 0)
+        {
+          const double s0 = res.sigma_rr_centre_Pa[i], s1 = res.sigma_rr_centre_Pa[i + 1];
+          res.compressive_depth_m = res.depth_m[i] + (res.depth_m[i + 1] - res.depth_m[i]) * s0 / (s0 - s1);
+          break;
+        }
+    res.converged = true;
+    res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    log(format("  restitution %.5f, peak force %.5g N, contact time %.5g s, max penetration %.5g m", res.restitution,
+               res.peak_force_N, res.contact_time_s, res.max_penetration_m));
+    log(format("  print diameter %.5g m, peak residual stress %.5g Pa at %.4g m, compressive depth %.4g m",
+               res.print_diameter_m, res.peak_residual_stress_Pa, res.depth_of_peak_m, res.compressive_depth_m));
+    log(format("  %.0f steps, %.0f Newton iterations, %.0f step cuts, %.3g s", res.time_steps, res.newton_iterations,
+               res.step_cuts, res.wall_time_s) +
+        format(" (assembly %.3g s, linear solves %.3g s, %.0f factorisations)", time_assembly, time_solve,
+               double(factorizations)));
+    return res;
+  }
+
+  ImpactResult simulate_impact(const ImpactParameters &p, double impact_velocity_m_s,
+                               std::function<void(const std::string &)> log, const std::string &vtu_file)
+  {
+    require(impact_velocity_m_s > 0, "Impact velocity", impact_velocity_m_s, "> 0 m/s");
+    AxisymmetricImpact model(p, impact_velocity_m_s, std::move(log));
+    return model.run(vtu_file);
+  }
+} // namespace usp::impact_fe

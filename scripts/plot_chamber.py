@@ -1,0 +1,83 @@
+#!/usr/bin/python3
+"""Plots of a `usp chamber` run folder, as the study draws them: the normal
+impact velocity distribution (0.13 m/s bins, per cent of the impacts), the
+incidence angle distribution (0-90 deg), the velocity distribution of the
+direct (theta < 10 deg) and deflected (theta > 60 deg) shot, and the coverage
+map of the sample.  Reads RUN_FOLDER/impacts.h5, writes RUN_FOLDER/*.png.
+Usage: plot_chamber.py RUN_FOLDER"""
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+
+def bars(ax, edges, percent, width, **kw):
+    ax.bar(edges, percent, width=width, align="edge", edgecolor="k", linewidth=0.3, **kw)
+
+
+def main(folder):
+    path = os.path.join(folder, "impacts.h5")
+    with h5py.File(path, "r") as f:
+        hist = {k: (f["histograms/" + k + "/lower_edge"][:], f["histograms/" + k + "/percent"][:])
+                for k in ("normal_velocity", "angle", "normal_velocity_angle_below_10",
+                          "normal_velocity_angle_above_60")}
+        cmap = f["coverage/map"][:]
+        tile = f["coverage/tile_size"][:]
+        rate = f["coverage/rate"][0]
+        n = f["impacts/normal_velocity"].shape[0]
+        vmean = float(np.mean(f["impacts/normal_velocity"][:])) if n else 0.0
+
+    edges, pct = hist["normal_velocity"]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    bars(ax, edges, pct, 0.13)
+    ax.set_xlabel("normal impact velocity $V_z$ (m/s)")
+    ax.set_ylabel("impacts (%)")
+    ax.set_title("%d sample impacts, mean %.2f m/s" % (n, vmean))
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "normal_velocity.png"), dpi=120)
+    plt.close(fig)
+
+    edges, pct = hist["angle"]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    bars(ax, edges, pct, edges[1] - edges[0] if len(edges) > 1 else 2.0)
+    ax.set_xlim(0, 90)
+    ax.set_xlabel(r"incidence angle $\theta$ (deg, 0 = normal)")
+    ax.set_ylabel("impacts (%)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "angle.png"), dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    e1, p1 = hist["normal_velocity_angle_below_10"]
+    e2, p2 = hist["normal_velocity_angle_above_60"]
+    bars(ax, e1, p1, 0.13, alpha=0.6, label=r"$\theta < 10$ deg (%.1f %%)" % p1.sum())
+    bars(ax, e2, p2, 0.13, alpha=0.6, label=r"$\theta > 60$ deg (%.1f %%)" % p2.sum())
+    ax.set_xlabel("normal impact velocity $V_z$ (m/s)")
+    ax.set_ylabel("impacts (% of all)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "normal_velocity_by_angle.png"), dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ny, nx = cmap.shape
+    im = ax.imshow(cmap, origin="lower", extent=[0, nx * tile[0] * 1e3, 0, ny * tile[1] * 1e3],
+                   vmin=0, vmax=1, cmap="viridis")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title("coverage of the sample: %.1f %%" % (100 * rate))
+    fig.colorbar(im, ax=ax, label="covered share")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "coverage.png"), dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])

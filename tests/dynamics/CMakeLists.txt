@@ -1,0 +1,9 @@
+# Tests of dynamics/: units (fast) and physics (literature values, hard cases).
+usp_add_gtest(test_dynamics_unit unit SOURCES test_dynamics_unit.cc LIBS usp_dynamics TIMEOUT 120)
+usp_add_gtest(test_dynamics_physics physics SOURCES test_dynamics_physics.cc LIBS usp_dynamics TIMEOUT 300)
+
+if(TARGET usp)
+  # run_regression.cmake writes DIR.output beside the run folder DIR.
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/regression)
+  usp_add_regression_test(chamber_small chamber ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm regression)
+endif()

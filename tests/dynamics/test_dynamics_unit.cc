@@ -1,0 +1,171 @@
+// Unit tests of the chamber dynamics: the pieces, each against a value
+// computed independently.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "dynamics/event_queue.h"
+#include "dynamics/restitution.h"
+#include "dynamics/simulation.h"
+#include "dynamics/sonotrode.h"
+#include "dynamics/statistics.h"
+
+using namespace usp::dynamics;
+
+TEST(Restitution, PowerLawAndTable)
+{
+  const RestitutionLaw law(0.6, 0.5);
+  EXPECT_DOUBLE_EQ(law(0.1), 0.6);
+  EXPECT_DOUBLE_EQ(law(0.5), 0.6);
+  EXPECT_NEAR(law(8.0), 0.6 * std::pow(16.0, -0.25), 1e-15); // = 0.3
+  const auto table = RestitutionLaw::table({1, 2, 4}, {0.9, 0.7, 0.5});
+  EXPECT_DOUBLE_EQ(table(0.5), 0.9);
+  EXPECT_DOUBLE_EQ(table(1.5), 0.8);
+  EXPECT_DOUBLE_EQ(table(3.0), 0.6);
+  EXPECT_DOUBLE_EQ(table(10.0), 0.5);
+  EXPECT_THROW(RestitutionLaw::table({1, 1}, {0.5, 0.5}), std::invalid_argument);
+  EXPECT_THROW(RestitutionLaw(1.2, 1.0), std::invalid_argument);
+}
+
+TEST(EventQueue, PopsInTimeOrder)
+{
+  EventQueue q;
+  std::mt19937_64 rng(3);
+  for (std::uint32_t i = 0; i < 1000; ++i)
+    q.push(Event{uniform01(rng), i, 0, 0, 0, EventType::cell});
+  double last = -1;
+  while (!q.empty())
+  {
+    EXPECT_GE(q.top().time, last);
+    last = q.top().time;
+    q.pop();
+  }
+}
+
+// The safe-step search against a brute-force scan of the gap on a grid 1000
+// times finer than a period: the first approaching root must be the same.
+TEST(Sonotrode, SafeStepNeverSkipsTheFirstRoot)
+{
+  const SonotrodeMotion plate{50e-6, 2 * M_PI * 20e3, 0.3};
+  const double R = 1.5e-3, g = 9.81;
+  std::mt19937_64 rng(7);
+  int found = 0;
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    const double t0 = 10.0 + uniform01(rng) * 1e-4;
+    const double z0 = R + plate.position(t0) + 1e-7 + uniform01(rng) * 3e-4;
+    const double v0 = -1.0 + 2.0 * uniform01(rng) * (trial % 3 == 0 ? 0.01 : 1.0);
+    const double t_max = t0 + 2e-3;
+    const double t = next_contact_exact(plate, t0, z0, v0, R, g, t_max);
+    const double dt = 1.0 / 20e3 / 1000;
+    double t_scan = no_event;
+    double gap_prev = z0 - R - plate.position(t0);
+    for (double s = dt; t0 + s <= t_max; s += dt)
+    {
+      const double gap = z0 + v0 * s - 0.5 * g * s * s - R - plate.position(t0 + s);
+      if (gap <= 0 && gap_prev > 0)
+      {
+        t_scan = t0 + s;
+        break;
+      }
+      gap_prev = gap;
+    }
+    if (t_scan == no_event)
+    {
+      EXPECT_EQ(t, no_event) << "trial " << trial;
+      continue;
+    }
+    ++found;
+    ASSERT_NE(t, no_event) << "trial " << trial;
+    EXPECT_LE(t, t_scan + 1e-15);
+    EXPECT_GE(t, t_scan - dt);
+    const double s = t - t0;
+    EXPECT_NEAR(z0 + v0 * s - 0.5 * g * s * s - R - plate.position(t), 0.0, 2e-12);
+  }
+  EXPECT_GT(found, 100);
+}
+
+TEST(Sonotrode, ParabolaCrossings)
+{
+  // Thrown up at 2 m/s from 0: at 0.1 m on the way up and down.
+  const double g = 9.81;
+  const double up = ascending_crossing(0, 2, g, 0.1), down = descending_crossing(0, 2, g, 0.1);
+  EXPECT_NEAR(2 * up - 0.5 * g * up * up, 0.1, 1e-15);
+  EXPECT_NEAR(2 * down - 0.5 * g * down * down, 0.1, 1e-15);
+  EXPECT_NEAR(up + down, 2 * 2 / g, 1e-15);
+  EXPECT_EQ(ascending_crossing(0, 1, g, 1.0), no_event); // apex 5 cm
+  EXPECT_EQ(ascending_crossing(0, -1, g, 0.1), no_event);
+}
+
+TEST(Placement, SeededNoOverlapClearError)
+{
+  ChamberParameters p;
+  p.shot_count = 181;
+  Simulation a(p), b(p);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    EXPECT_EQ(a.position(i), b.position(i));
+  EXPECT_EQ(a.max_overlap(), 0.0);
+  EXPECT_FALSE(a.outside_box(0.0));
+  p.seed = 2;
+  Simulation c(p);
+  EXPECT_NE(a.position(0), c.position(0));
+  p.shot_count = 4000; // 0.41 of the chamber
+  try
+  {
+    Simulation d(p);
+    FAIL() << "4000 shot placed in the study chamber";
+  }
+  catch (const PlacementError &e)
+  {
+    EXPECT_NE(std::string(e.what()).find("at most 0.3"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Statistics, DentLawAndHistograms)
+{
+  // d/D = (8 rho V^2 / (3 P))^(1/4): 3 mm, 7800 kg/m^3, 3 m/s, 1.5 GPa.
+  EXPECT_NEAR(print_diameter(3.0, 3e-3, 7800, 1.5e9), 3e-3 * std::pow(8 * 7800 * 9 / 4.5e9, 0.25), 1e-18);
+  const auto h = make_histogram({0.05, 0.14, 0.2, 1.0}, 0.13, 0.0);
+  ASSERT_EQ(h.percent.size(), 8u);
+  EXPECT_DOUBLE_EQ(h.percent[0], 25.0);
+  EXPECT_DOUBLE_EQ(h.percent[1], 50.0);
+  EXPECT_DOUBLE_EQ(h.percent[7], 25.0);
+  // One impact in the middle of the sample covers pi d^2/4 of the area.
+  ChamberParameters p;
+  p.coverage_resolution = 5e-6;
+  SampleImpact hit;
+  hit.x = 0.04;
+  hit.y = 0.018;
+  hit.normal_velocity = 3.0;
+  hit.angle_deg = 5;
+  const auto s = compute_statistics({hit}, p);
+  const double d = print_diameter(3.0, p.shot_diameter, p.shot_density, p.sample_dynamic_hardness);
+  EXPECT_NEAR(s.coverage_rate, M_PI * d * d / 4 / (p.length * p.width), 0.01 * s.coverage_rate);
+  EXPECT_DOUBLE_EQ(s.share_angle_below_10, 1.0);
+}
+
+// A ball thrown up from the still plate reaches the sample at the speed and
+// angle of the parabola; the record says so.
+TEST(Simulation, SampleImpactRecord)
+{
+  ChamberParameters p;
+  p.shot_count = 1;
+  p.amplitude = 0;
+  p.warm_up_time = 0;
+  p.restitution[top_surface] = RestitutionLaw(0.6, 1e9);
+  Simulation sim(p);
+  const double z0 = 0.01, vz = 2.0, vx = 0.3;
+  sim.set_state({Eigen::Vector3d(0.02, 0.018, z0)}, {Eigen::Vector3d(vx, 0, vz)});
+  sim.run_until(0.05);
+  ASSERT_GE(sim.impacts().size(), 1u);
+  const auto &hit = sim.impacts()[0];
+  const double d = p.height - p.shot_radius() - z0;
+  const double v_top = std::sqrt(vz * vz - 2 * p.gravity * d);
+  EXPECT_NEAR(hit.normal_velocity, v_top, 1e-12);
+  EXPECT_NEAR(hit.time, (vz - v_top) / p.gravity, 1e-12);
+  EXPECT_NEAR(hit.x, 0.02 + vx * hit.time, 1e-12);
+  EXPECT_NEAR(hit.velocity_after[2], -0.6 * v_top, 1e-12);
+  EXPECT_NEAR(hit.velocity_after[0], vx * 5.0 / 7.0, 1e-12);
+  EXPECT_NEAR(hit.angle_deg, std::atan(vx / v_top) * 180 / M_PI, 1e-9);
+}
