@@ -105,6 +105,7 @@ namespace usp::coupling
       bool discretisation_check = true;
       bool make_plots           = true;
       bool two_way              = false;
+      bool resolution_from_tolerance = false;
     };
 
     void declare(dealii::ParameterHandler &prm)
@@ -145,6 +146,14 @@ namespace usp::coupling
                         Patterns::Bool(),
                         "Run the mean-velocity impact once more with the mesh refined once, and report the "
                         "change of the peak residual stress as the impact model's discretisation error.");
+      prm.declare_entry("Impact resolution",
+                        "fixed",
+                        Patterns::Selection("fixed|from tolerance"),
+                        "fixed: the impact mesh of the Impact section. from tolerance: the pipeline picks the "
+                        "coarsest 'Cells per contact radius' (3, 4, 6, 8, 12, 16, 24, 32) whose peak residual "
+                        "stress at the mean velocity changes by less than Tolerance/3 against the next finer "
+                        "one, and reports that change as the discretisation error (Discretisation check is "
+                        "then implied).");
       prm.declare_entry("Restitution of the sample",
                         "study power law",
                         Patterns::Selection("study power law|from impact model"),
@@ -184,6 +193,7 @@ namespace usp::coupling
       a.pipeline.discretisation_check = prm.get_bool("Discretisation check");
       a.pipeline.make_plots           = prm.get_bool("Make plots");
       a.pipeline.two_way              = prm.get("Restitution of the sample") == "from impact model";
+      a.pipeline.resolution_from_tolerance = prm.get("Impact resolution") == "from tolerance";
       prm.leave_subsection();
       if (a.pipeline.maximum_nodes < a.pipeline.initial_nodes)
         throw InputError(
@@ -304,7 +314,6 @@ namespace usp::coupling
       NodeRunner(RunFolder &folder, const ImpactParameters &p, const std::string &restart_dir)
           : folder(folder)
           , p(p)
-          , key(fingerprint(p))
           , dir(folder.path("nodes"))
           , restart_dir(restart_dir.empty() ? "" : restart_dir + "/nodes")
           , rank(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD))
@@ -335,7 +344,7 @@ namespace usp::coupling
                                     const ImpactParameters *override_parameters = nullptr)
       {
         const ImpactParameters &q = override_parameters ? *override_parameters : p;
-        const std::string q_key   = override_parameters ? fingerprint(q) : key;
+        const std::string q_key   = fingerprint(q);
         std::vector<std::vector<double>> packed(velocities.size());
         std::string failure;
         for (std::size_t i = 0; i < velocities.size(); ++i)
@@ -404,7 +413,7 @@ namespace usp::coupling
     private:
       RunFolder &folder;
       const ImpactParameters &p;
-      const std::string key, dir, restart_dir;
+      const std::string dir, restart_dir;
       const unsigned rank, ranks;
 
       static std::string format(double v)
@@ -567,6 +576,52 @@ namespace usp::coupling
       // bisection where the interpolation misses the computed profile.
       const double v_yield = impact_fe::johnson_yield_velocity(ip);
       NodeRunner runner(folder, ip, ctx.restart_dir);
+
+      // The cheapest impact mesh that meets the tolerance: at the mean
+      // velocity, the cells per contact radius climb a ladder until the
+      // peak residual stress changes by less than a third of the tolerance
+      // (the discretisation's share of the budget); the coarser of the last
+      // pair is used and the change is its error estimate.
+      double discretisation_error = std::numeric_limits<double>::quiet_NaN();
+      std::string resolution_choice = "fixed by Impact/Mesh";
+      int calibration_runs = 0;
+      if (pp.resolution_from_tolerance)
+        {
+          const std::vector<int> ladder = {3, 4, 6, 8, 12, 16, 24, 32};
+          auto peak_at = [&](int cells) {
+            ImpactParameters q          = ip;
+            q.cells_per_contact_radius = cells;
+            ++calibration_runs;
+            return runner.run({mean_v}, "resolution " + std::to_string(cells) + " cells per contact radius", &q)
+              .front()
+              .peak_residual_stress_Pa;
+          };
+          std::size_t i      = 0;
+          double      coarse = peak_at(ladder[0]);
+          for (; i + 1 < ladder.size(); ++i)
+            {
+              const double fine = peak_at(ladder[i + 1]);
+              discretisation_error = fine != 0 ? std::abs(coarse - fine) / std::abs(fine) : 0.0;
+              if (discretisation_error <= pp.tolerance / 3)
+                break;
+              coarse = fine;
+            }
+          if (i + 1 == ladder.size())
+            {
+              i = ladder.size() - 1; // the finest rung, error from the last pair
+              resolution_choice = "finest rung of the ladder (tolerance/3 not reached)";
+            }
+          else
+            resolution_choice = "from the tolerance (cells per contact radius " + std::to_string(ladder[i]) +
+                                " against " + std::to_string(ladder[i + 1]) + ")";
+          ip.cells_per_contact_radius = ladder[i];
+          char text[200];
+          std::snprintf(text, sizeof(text),
+                        "pipeline: impact mesh with %d cells per contact radius, discretisation error %.2f %% "
+                        "(target %.2f %%)",
+                        ip.cells_per_contact_radius, 100 * discretisation_error, 100 * pp.tolerance / 3);
+          folder.log(text);
+        }
       std::vector<double> node_v;
       std::vector<ImpactResult> node_r;
       auto insert_nodes = [&](const std::vector<double> &vs, const std::vector<ImpactResult> &rs) {
@@ -802,8 +857,7 @@ namespace usp::coupling
       const ProfileMetrics m_mean = profile_metrics(depth, nominal[0].sigma_rr_centre_Pa);
       const ProfileMetrics m_rms  = profile_metrics(depth, nominal[1].sigma_rr_centre_Pa);
 
-      double discretisation_error = std::numeric_limits<double>::quiet_NaN();
-      if (pp.discretisation_check)
+      if (pp.discretisation_check && !pp.resolution_from_tolerance)
         {
           ImpactParameters finer = ip;
           finer.refinement_level += 1;
@@ -932,6 +986,9 @@ namespace usp::coupling
             .add("rms_vs_averaged_peak_relative_difference",
                  relative_difference(m_rms.peak_stress_Pa, m_avg.peak_stress_Pa))
             .add("velocity_nodes", static_cast<long long>(node_v.size()))
+            .add("impact_resolution", resolution_choice)
+            .add("impact_cells_per_contact_radius", ip.cells_per_contact_radius)
+            .add("resolution_calibration_runs", calibration_runs)
             .add("impact_model_runs", runs_computed)
             .add("impact_model_runs_reused", runs_reused)
             .add("tolerance", pp.tolerance)
