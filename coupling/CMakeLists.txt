@@ -2,7 +2,7 @@ if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/chamber_stage.cc OR NOT TARGET usp_imp
   return()
 endif()
 # usp_coupling: the stages' glue (parameters, outputs) and the pipeline.
-add_library(usp_coupling chamber_stage.cc pipeline.cc)
+add_library(usp_coupling chamber_stage.cc pipeline.cc sample_maps.cc)
 target_link_libraries(usp_coupling PUBLIC usp_dynamics usp_impact_fe usp_prm usp_common)
 target_include_directories(usp_coupling PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(usp_coupling PRIVATE USP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

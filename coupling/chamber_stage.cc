@@ -113,6 +113,16 @@ namespace usp::coupling
       prm.declare_entry("Tangential restitution", "0.714285714285714", Double(0, 1),
                         "mu: the tangential relative velocity is multiplied by mu at each contact, unitless "
                         "(0 to 1); 5/7 = rolling without slip of a solid sphere.");
+      prm.declare_entry("Tangential model", "constant", Selection("constant|rough"),
+                        "constant: the study's rule (tangential relative velocity times 'Tangential restitution', "
+                        "no spin); rough: spheres with spin, Walton's model with 'Friction coefficient' and "
+                        "'Rough tangential restitution'. Unitless selection.");
+      prm.declare_entry("Friction coefficient", "0.2", Double(0, 1e6),
+                        "Rough model: Coulomb friction coefficient f, |tangential impulse| <= f normal impulse, "
+                        "unitless (0 to 1e6); 0.2 = dry steel on steel.");
+      prm.declare_entry("Rough tangential restitution", "0", Double(-1, 1),
+                        "Rough model: beta, a sticking contact turns the tangential velocity of the contact point "
+                        "g_t into -beta g_t, unitless (-1 smooth to 1 perfectly rough); 0 = rolling after contact.");
       prm.declare_entry("Elastic below", "1e-4", Double(0, 1),
                         "Regularisation against inelastic collapse: contacts with a normal relative speed below "
                         "this are elastic, m/s (0 to 1).");
@@ -145,6 +155,9 @@ namespace usp::coupling
                         "Draw PNG plots with /usr/bin/python3 scripts/plot_chamber.py (true|false).");
       prm.declare_entry("Flush interval", "1", Double(1e-6, 1e6),
                         "Simulated time between two flushes of impacts.h5.part, s (1e-6 to 1e6).");
+      prm.declare_entry("Checkpoint interval", "5", Double(0, 1e6),
+                        "Simulated time between two checkpoints (checkpoint.bin, the whole state; `usp chamber "
+                        "--restart DIR` continues from it), s (0 to 1e6; 0: none).");
     }
   }
 
@@ -212,6 +225,10 @@ namespace usp::coupling
       }
       p.tangential_restitution = prm.get_double("Tangential restitution");
       p.elastic_below = prm.get_double("Elastic below");
+      p.tangential_model =
+        prm.get("Tangential model") == "rough" ? dynamics::TangentialModel::rough : dynamics::TangentialModel::constant;
+      p.friction_coefficient = prm.get_double("Friction coefficient");
+      p.rough_tangential_restitution = prm.get_double("Rough tangential restitution");
     }
     {
       Section s(prm, "Run");
@@ -230,6 +247,7 @@ namespace usp::coupling
       Section s(prm, "Output");
       p.make_plots = prm.get_bool("Make plots");
       p.flush_interval = prm.get_double("Flush interval");
+      p.checkpoint_interval = prm.get_double("Checkpoint interval");
     }
 
     // Combinations.
@@ -299,9 +317,6 @@ namespace usp::coupling
 
   ChamberStageResult run_chamber_stage(const dynamics::ChamberParameters &p, usp::RunContext &ctx)
   {
-    if (!ctx.restart_dir.empty())
-      throw InputError("usp chamber: --restart is not implemented yet (the chamber has no checkpoints; rerun "
-                       "from the start, a 30 s scene takes seconds)");
     dynamics::ChamberParameters prm = p;
     prm.seed = ctx.seed;
     const bool make_plots = prm.make_plots;
@@ -321,6 +336,23 @@ namespace usp::coupling
     catch (const std::invalid_argument &e)
     {
       throw InputError(e.what());
+    }
+    if (!ctx.restart_dir.empty())
+    {
+      const std::string path = ctx.restart_dir + "/checkpoint.bin";
+      if (!file_exists(path))
+        throw InputError("--restart " + ctx.restart_dir + ": no checkpoint.bin there (the run wrote none: see "
+                         "'Output/Checkpoint interval')");
+      std::istringstream in(read_file(path));
+      try
+      {
+        sim->load_checkpoint(in);
+      }
+      catch (const std::runtime_error &e)
+      {
+        throw InputError("--restart " + ctx.restart_dir + ": " + e.what());
+      }
+      folder.log("chamber: restarting from " + path + " at t = " + fmt(sim->time()) + " s");
     }
     folder.log("chamber: " + std::to_string(sim->size()) + " balls of " + fmt(prm.shot_diameter * 1e3) + " mm, " +
                fmt(prm.end_time) + " s, sonotrode " +
@@ -371,12 +403,30 @@ namespace usp::coupling
     };
 
     Progress progress(&folder, "chamber", prm.end_time, "s");
-    for (double t = 0; t < prm.end_time;)
+    double spin_share_sum = 0;
+    int spin_samples = 0;
+    double next_checkpoint = prm.checkpoint_interval > 0 ? sim->time() + prm.checkpoint_interval : 2 * prm.end_time;
+    for (double t = sim->time(); t < prm.end_time;)
     {
-      t = std::min(prm.end_time, t + flush_interval);
+      t = std::min({prm.end_time, t + flush_interval, next_checkpoint});
       sim->run_until(t, [&](double now) { progress.update(now); });
       progress.update(t);
       drain();
+      if (t > prm.warm_up_time)
+      {
+        const double kinetic = sim->kinetic_energy();
+        spin_share_sum += kinetic > 0 ? sim->rotational_energy() / kinetic : 0.0;
+        ++spin_samples;
+      }
+      if (t >= next_checkpoint && t < prm.end_time)
+      {
+        // Written atomically: a run killed while writing keeps the previous one.
+        std::ostringstream out;
+        sim->save_checkpoint(out);
+        write_file_atomic(folder.path("checkpoint.bin"), out.str());
+        folder.log_file_only("chamber: checkpoint at t = " + fmt(t) + " s");
+        next_checkpoint += prm.checkpoint_interval;
+      }
     }
     progress.finish();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -400,6 +450,7 @@ namespace usp::coupling
     result.power_in_W = window > 0 ? result.balance.energy_change[dynamics::bot_surface] / window : 0;
     result.power_dissipated_W = window > 0 ? dissipated / window : 0;
     result.energy_ledger_residual_J = sim->energy_ledger_residual();
+    result.rotational_energy_share = spin_samples > 0 ? spin_share_sum / spin_samples : 0.0;
 
     const auto &st = result.statistics;
     write_histogram(h5, "histograms/normal_velocity", st.normal_velocity, "m/s", "the normal impact velocity");
@@ -462,6 +513,7 @@ namespace usp::coupling
       .add("power_in_W", result.power_in_W)
       .add("power_dissipated_W", result.power_dissipated_W)
       .add("energy_ledger_residual_J", result.energy_ledger_residual_J)
+      .add("rotational_energy_share", result.rotational_energy_share)
       .add("shot_count", static_cast<std::int64_t>(sim->size()))
       .add("seed", static_cast<std::int64_t>(prm.seed));
     folder.write_text("summary.json", j.str() + "\n");
@@ -506,7 +558,7 @@ namespace usp::coupling
     const char *default_scene = R"(# usp chamber default scene: the study's 5 g scene (Table 1 of the 2011
 # study; model.md section 2): 45 balls of 3 mm 100Cr6 in 85 x 36 x 45 mm,
 # A = 50 um, Fr = 20 kHz, 30 s. Same as inputs/chamber/study_5g.prm.
-Random seed = 1
+set Random seed = 1
 subsection Chamber
   set Length = 0.085
   set Width  = 0.036

@@ -34,6 +34,7 @@ namespace usp::coupling
     double power_in_W = 0;              // from the sonotrode
     double power_dissipated_W = 0;      // in shot-shot, wall and sample contacts
     double energy_ledger_residual_J = 0; // round-off check of the bookkeeping
+    double rotational_energy_share = 0;  // spin / total kinetic energy, mean over the flushes after the warm-up
   };
 
   /// Runs the chamber and writes ctx.folder/impacts.h5, summary.json and

@@ -18,6 +18,7 @@
 #include "common/json.h"
 #include "common/run_folder.h"
 #include "coupling/chamber_stage.h"
+#include "coupling/sample_maps.h"
 #include "dynamics/restitution.h"
 #include "impact_fe/impact_model.h"
 #include "impact_fe/impact_parameters.h"
@@ -106,6 +107,9 @@ namespace usp::coupling
       bool make_plots           = true;
       bool two_way              = false;
       bool resolution_from_tolerance = false;
+      double map_cell_size           = 5e-3;
+      int minimum_impacts_per_cell   = 30;
+      double target_coverage         = 0.98;
     };
 
     void declare(dealii::ParameterHandler &prm)
@@ -165,6 +169,23 @@ namespace usp::coupling
                         "true",
                         Patterns::Bool(),
                         "Draw the PNG plots with /usr/bin/python3 (matplotlib, h5py).");
+      prm.enter_subsection("Maps");
+      prm.declare_entry("Cell size",
+                        "5e-3",
+                        Patterns::Double(0, 1),
+                        "Edge of the cells of the sample maps (impact density, normal velocity, coverage, residual "
+                        "stress per cell), m; rounded so that whole cells tile the sample. 0: no maps.");
+      prm.declare_entry("Minimum impacts per cell",
+                        "30",
+                        Patterns::Integer(1, 1000000),
+                        "Cells with fewer impacts are flagged (and a warning printed): their statistics are "
+                        "dominated by sampling noise. Integer >= 1.");
+      prm.declare_entry("Target coverage",
+                        "0.98",
+                        Patterns::Double(0.01, 0.9999),
+                        "Coverage whose peening time is mapped (Avrami law, so 1 is never reached), fraction in "
+                        "[0.01, 0.9999].");
+      prm.leave_subsection();
       prm.leave_subsection();
       prm.enter_subsection("Chamber");
       declare_chamber_parameters(prm);
@@ -194,6 +215,11 @@ namespace usp::coupling
       a.pipeline.make_plots           = prm.get_bool("Make plots");
       a.pipeline.two_way              = prm.get("Restitution of the sample") == "from impact model";
       a.pipeline.resolution_from_tolerance = prm.get("Impact resolution") == "from tolerance";
+      prm.enter_subsection("Maps");
+      a.pipeline.map_cell_size            = prm.get_double("Cell size");
+      a.pipeline.minimum_impacts_per_cell = prm.get_integer("Minimum impacts per cell");
+      a.pipeline.target_coverage          = prm.get_double("Target coverage");
+      prm.leave_subsection();
       prm.leave_subsection();
       if (a.pipeline.maximum_nodes < a.pipeline.initial_nodes)
         throw InputError(
@@ -225,6 +251,9 @@ namespace usp::coupling
         }
       prm.leave_subsection();
       a.chamber.seed = static_cast<std::uint64_t>(prm.get_integer("Random seed"));
+      if (a.pipeline.map_cell_size > std::max(a.chamber.length, a.chamber.width))
+        throw InputError("entry 'Pipeline/Maps/Cell size' = " + std::to_string(a.pipeline.map_cell_size) +
+                         " m: must not exceed the sample (Chamber/Chamber/Length and Width)");
       return a;
     }
 
@@ -481,15 +510,44 @@ namespace usp::coupling
       return i + 1 < v.size() ? v[i] + (x - i) * (v[i + 1] - v[i]) : v.back();
     }
 
-    // The normal velocities of an impacts.h5 written by `usp chamber`.
-    std::vector<double> read_normal_velocities(const std::string &path)
+    // The sample impacts of an impacts.h5 written by `usp chamber`.
+    ImpactRecord read_impact_record(const std::string &path)
     {
-      H5Reader r(path);
-      const std::string name = "impacts/normal_velocity";
-      if (!r.has(name))
-        throw InputError("'" + path + "' has no dataset '" + name + "': not an impacts.h5 of usp chamber " +
-                         "(or of another version)");
-      return r.read(name);
+      H5Reader     r(path);
+      ImpactRecord rec;
+      for (const auto &[name, target] : std::vector<std::pair<std::string, std::vector<double> *>>{
+             {"impacts/normal_velocity", &rec.normal_velocity},
+             {"impacts/x", &rec.x},
+             {"impacts/y", &rec.y},
+             {"impacts/angle", &rec.angle_deg}})
+        {
+          if (!r.has(name))
+            throw InputError("'" + path + "' has no dataset '" + name + "': not an impacts.h5 of usp chamber " +
+                             "(or of another version)");
+          *target = r.read(name);
+          if (target->size() != rec.normal_velocity.size())
+            throw InputError("'" + path + "': dataset '" + name + "' has " + std::to_string(target->size()) +
+                             " entries, impacts/normal_velocity " + std::to_string(rec.normal_velocity.size()) +
+                             " (truncated file?)");
+        }
+      return rec;
+    }
+
+    // Keeps the impacts with a positive normal velocity, on every rank.
+    ImpactRecord share_record(ImpactRecord rec)
+    {
+      for (auto *v : {&rec.normal_velocity, &rec.x, &rec.y, &rec.angle_deg})
+        *v = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, *v, 0);
+      ImpactRecord kept;
+      for (std::size_t i = 0; i < rec.size(); ++i)
+        if (rec.normal_velocity[i] > 0)
+          {
+            kept.normal_velocity.push_back(rec.normal_velocity[i]);
+            kept.x.push_back(rec.x[i]);
+            kept.y.push_back(rec.y[i]);
+            kept.angle_deg.push_back(rec.angle_deg[i]);
+          }
+      return kept;
     }
   } // namespace
 
@@ -497,19 +555,19 @@ namespace usp::coupling
   namespace
   {
     // Runs the chamber on rank 0 into FOLDER/SUBDIR (or, on --restart,
-    // reuses a finished one there) and returns the positive normal
-    // velocities of its sample impacts on every rank.
-    std::vector<double> chamber_velocities(const dynamics::ChamberParameters &chamber, RunContext &ctx,
-                                           const std::string &subdir)
+    // reuses a finished one there) and returns its sample impacts with a
+    // positive normal velocity, on every rank.
+    ImpactRecord chamber_record(const dynamics::ChamberParameters &chamber, RunContext &ctx,
+                                const std::string &subdir)
     {
-      std::vector<double> velocities;
+      ImpactRecord rec;
       if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
         {
           const std::string restart = ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/" + subdir;
           if (!restart.empty() && file_exists(restart + "/impacts.h5") && file_exists(restart + "/summary.json"))
             {
               ctx.folder.log("chamber: reusing " + restart + "/impacts.h5 (restart)");
-              velocities = read_normal_velocities(restart + "/impacts.h5");
+              rec = read_impact_record(restart + "/impacts.h5");
             }
           else
             {
@@ -518,13 +576,15 @@ namespace usp::coupling
               sub.seed       = ctx.seed;
               sub.provenance = ctx.provenance;
               for (const auto &i : run_chamber_stage(chamber, sub).impacts)
-                velocities.push_back(i.normal_velocity);
+                {
+                  rec.normal_velocity.push_back(i.normal_velocity);
+                  rec.x.push_back(i.x);
+                  rec.y.push_back(i.y);
+                  rec.angle_deg.push_back(i.angle_deg);
+                }
             }
         }
-      velocities = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, velocities, 0);
-      velocities.erase(std::remove_if(velocities.begin(), velocities.end(), [](double v) { return !(v > 0); }),
-                       velocities.end());
-      return velocities;
+      return share_record(rec);
     }
 
     int run_pipeline(RunContext &ctx)
@@ -538,20 +598,21 @@ namespace usp::coupling
       ip.write_vtu                 = false;
 
       // 1. The impact distribution.
-      std::vector<double> velocities;
-      std::string impacts_source;
+      ImpactRecord record;
+      std::string  impacts_source;
       if (!pp.impacts_file.empty())
         {
           if (rank == 0)
-            velocities = read_normal_velocities(pp.impacts_file);
+            record = read_impact_record(pp.impacts_file);
+          record         = share_record(record);
           impacts_source = pp.impacts_file;
         }
       else
         {
-          velocities     = chamber_velocities(all.chamber, ctx, "chamber");
+          record         = chamber_record(all.chamber, ctx, "chamber");
           impacts_source = folder.path("chamber/impacts.h5");
         }
-      velocities = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, velocities, 0);
+      const std::vector<double> &velocities = record.normal_velocity;
       if (velocities.empty())
         throw InputError("the chamber recorded no impact on the sample: nothing to average (a longer "
                          "'Chamber/.../End time' or more shot?)");
@@ -788,7 +849,7 @@ namespace usp::coupling
           coupled.restitution[dynamics::top_surface] = dynamics::RestitutionLaw::table(table_v, table_c);
           folder.log("pipeline: two-way coupling, the chamber again with the sample's restitution from the "
                      "impact model");
-          coupled_velocities = chamber_velocities(coupled, ctx, "chamber_coupled");
+          coupled_velocities = chamber_record(coupled, ctx, "chamber_coupled").normal_velocity;
           if (coupled_velocities.empty())
             throw SolverError("the chamber with the impact model's restitution recorded no sample impact");
           const double v_max_coupled = *std::max_element(coupled_velocities.begin(), coupled_velocities.end());
@@ -851,6 +912,26 @@ namespace usp::coupling
         }
       const double sampling_error =
         m_avg.peak_stress_Pa != 0 ? 2 * bootstrap_peak_std / std::abs(m_avg.peak_stress_Pa) : 0;
+
+      // 3b. Where on the sample.
+      SampleMaps maps;
+      const bool with_maps = pp.map_cell_size > 0;
+      if (with_maps)
+        {
+          NodeTable table{node_v, prr, {}, depth};
+          for (const auto &r : node_r)
+            table.print_diameter.push_back(r.print_diameter_m);
+          const double duration = all.chamber.end_time - all.chamber.warm_up_time;
+          maps = compute_sample_maps(record, all.chamber.length, all.chamber.width, duration, pp.map_cell_size, table,
+                                     pp.minimum_impacts_per_cell, pp.target_coverage,
+                                     std::min(pp.bootstrap_samples, 50), ctx.seed);
+          const int flagged = std::accumulate(maps.too_few.begin(), maps.too_few.end(), 0);
+          if (flagged > 0)
+            folder.log("warning: " + std::to_string(flagged) + " of " + std::to_string(maps.too_few.size()) +
+                       " map cells hold fewer than " + std::to_string(pp.minimum_impacts_per_cell) +
+                       " impacts: their statistics are noise-dominated (a larger Pipeline/Maps/Cell size or a "
+                       "longer run)");
+        }
 
       // 4. The nominal single-velocity models (computed, not interpolated).
       const auto nominal          = runner.run({mean_v, rms_v}, "nominal");
@@ -955,6 +1036,40 @@ namespace usp::coupling
               h5.write("two_way/sigma_rr_centre", coupled_rr, "Pa",
                        "averaged residual sigma_rr over the two-way coupled impacts");
             }
+          if (with_maps)
+            {
+              const std::size_t ny = maps.ny, nx = maps.nx;
+              h5.write("maps/cell_size", std::vector<double>{maps.dx, maps.dy}, "m",
+                       "cell edges along x and y; maps are ny rows (y) of nx cells (x), cell (0,0) at x = y = 0");
+              h5.write_matrix("maps/impacts", maps.impacts, ny, nx, "1", "impacts per cell");
+              h5.write_matrix("maps/impact_density", maps.density, ny, nx, "1/(m^2 s)",
+                              "impacts per unit area and time");
+              h5.write_matrix("maps/mean_normal_velocity", maps.mean_velocity, ny, nx, "m/s",
+                              "mean normal impact velocity (NaN: no impact)");
+              h5.write_matrix("maps/mean_normal_velocity_error", maps.mean_velocity_error, ny, nx, "m/s",
+                              "standard error of the mean normal velocity");
+              h5.write_matrix("maps/mean_angle", maps.mean_angle, ny, nx, "deg", "mean incidence angle");
+              h5.write_matrix("maps/coverage", maps.coverage, ny, nx, "1",
+                              "coverage after the record's duration (Avrami, impact-model print diameters)");
+              h5.write_matrix("maps/time_to_target_coverage", maps.time_to_coverage, ny, nx, "s",
+                              "peening time to the target coverage");
+              h5.write_matrix("maps/peak_residual_stress", maps.peak_stress, ny, nx, "Pa",
+                              "peak of the cell's impact-averaged residual sigma_rr (compressive negative)");
+              h5.write_matrix("maps/peak_residual_stress_error", maps.peak_stress_error, ny, nx, "Pa",
+                              "bootstrap standard deviation of the cell's peak");
+              h5.write_matrix("maps/compressive_depth", maps.compressive_depth, ny, nx, "m",
+                              "depth of the compressive layer of the cell's averaged profile");
+              std::vector<double> flat, too_few;
+              for (std::size_t c = 0; c < maps.profiles.size(); ++c)
+                {
+                  flat.insert(flat.end(), maps.profiles[c].begin(), maps.profiles[c].end());
+                  too_few.push_back(maps.too_few[c]);
+                }
+              h5.write_matrix("maps/sigma_rr_centre", flat, maps.profiles.size(), depth.size(), "Pa",
+                              "impact-averaged residual sigma_rr per cell (rows: cell iy * nx + ix)");
+              h5.write("maps/too_few_impacts", too_few, "1", "1 where the cell holds fewer than the minimum");
+              h5.set_attribute("target_coverage", maps.target_coverage);
+            }
           h5.set_attribute("mean_normal_velocity_m_s", mean_v);
           h5.set_attribute("rms_normal_velocity_m_s", rms_v);
           h5.close();
@@ -1009,6 +1124,28 @@ namespace usp::coupling
               .add("two_way_averaged_compressive_depth_m", m_coupled.compressive_depth_m)
               .add("two_way_vs_one_way_peak_relative_difference",
                    relative_difference(m_coupled.peak_stress_Pa, m_avg.peak_stress_Pa));
+          if (with_maps)
+            {
+              const std::vector<double> all_cells(maps.impacts.size(), 1.0);
+              const auto add_h = [&](const std::string &name, const std::vector<double> &map,
+                                     const std::vector<double> &mask) {
+                const Heterogeneity h = heterogeneity(map, mask);
+                s.add("map_" + name + "_max", h.max)
+                  .add("map_" + name + "_min", h.min)
+                  .add("map_" + name + "_max_over_min", h.max_over_min)
+                  .add("map_" + name + "_coefficient_of_variation", h.coefficient_of_variation);
+              };
+              s.add("map_cells_x", static_cast<long long>(maps.nx))
+                .add("map_cells_y", static_cast<long long>(maps.ny))
+                .add("map_cells_with_too_few_impacts",
+                     static_cast<long long>(std::accumulate(maps.too_few.begin(), maps.too_few.end(), 0)));
+              add_h("impact_density_per_m2_s", maps.density, all_cells);
+              add_h("coverage", maps.coverage, all_cells);
+              add_h("time_to_target_coverage_s", maps.time_to_coverage, all_cells);
+              add_h("mean_normal_velocity_m_s", maps.mean_velocity, maps.impacts);
+              add_h("peak_residual_stress_Pa", maps.peak_stress, maps.impacts);
+              add_h("compressive_depth_m", maps.compressive_depth, maps.impacts);
+            }
           folder.write_text("summary.json", s.str() + "\n");
 
           std::ostringstream md;

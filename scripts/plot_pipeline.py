@@ -72,7 +72,40 @@ def main(folder):
     plt.close(fig)
 
 
+def plot_maps(folder):
+    with h5py.File(os.path.join(folder, "pipeline.h5"), "r") as f:
+        if "maps" not in f:
+            return
+        dx, dy = f["maps/cell_size"][:]
+        panels = [("impact_density", 1.0, "impacts per m^2 and s"),
+                  ("mean_normal_velocity", 1.0, "mean normal velocity (m/s)"),
+                  ("coverage", 100.0, "coverage after the run (%)"),
+                  ("time_to_target_coverage", 1.0,
+                   "time to %.0f %% coverage (s)" % (100 * f.attrs["target_coverage"])),
+                  ("peak_residual_stress", 1e-6, "peak residual sigma_rr (MPa)"),
+                  ("compressive_depth", 1e6, "compressive depth (um)")]
+        data = [(f["maps/" + name][:] * scale, label) for name, scale, label in panels]
+        too_few = f["maps/too_few_impacts"][:].reshape(data[0][0].shape)
+    ny, nx = data[0][0].shape
+    fig, axes = plt.subplots(3, 2, figsize=(10, 8))
+    extent = [0, nx * dx * 1e3, 0, ny * dy * 1e3]
+    for ax, (values, label) in zip(axes.flat, data):
+        values = np.where(np.isfinite(values), values, np.nan)
+        im = ax.imshow(values, origin="lower", extent=extent, aspect="equal", cmap="viridis")
+        fig.colorbar(im, ax=ax, shrink=0.8)
+        for iy, ix in zip(*np.nonzero(too_few)):
+            ax.plot((ix + 0.5) * dx * 1e3, (iy + 0.5) * dy * 1e3, "x", color="w", ms=4)
+        ax.set_title(label, fontsize=9)
+        ax.set_xlabel("x (mm)")
+        ax.set_ylabel("y (mm)")
+    fig.suptitle("sample maps (x: cells with too few impacts)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "pipeline_maps.png"), dpi=110)
+    plt.close(fig)
+
+
 if __name__ == "__main__":
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     main(sys.argv[1])
+    plot_maps(sys.argv[1])

@@ -55,6 +55,32 @@ TEST(PipelineOutput, AverageRecomputedFromNodeProfiles)
     }
 }
 
+TEST(PipelineOutput, CellAveragesAddBackToTheSampleAverage)
+{
+  usp::H5Reader r(run_folder + "/pipeline.h5");
+  if (!r.has("maps/impacts"))
+    GTEST_SKIP() << "no maps in this run";
+  std::size_t ny, nx, cells, J;
+  const auto  impacts  = r.read_matrix("maps/impacts", ny, nx);
+  const auto  profiles = r.read_matrix("maps/sigma_rr_centre", cells, J);
+  const auto  averaged = r.read("averaged/sigma_rr_centre");
+  ASSERT_EQ(cells, nx * ny);
+  ASSERT_EQ(J, averaged.size());
+  double n = 0, scale = 0;
+  for (const double c : impacts)
+    n += c;
+  EXPECT_EQ(n, r.read("impacts/normal_velocity").size()) << "every impact lands in one cell";
+  for (const double s : averaged)
+    scale = std::max(scale, std::abs(s));
+  for (std::size_t j = 0; j < J; ++j)
+    {
+      double s = 0;
+      for (std::size_t c = 0; c < cells; ++c)
+        s += impacts[c] * profiles[c * J + j] / n;
+      EXPECT_NEAR(s, averaged[j], 1e-9 * scale) << "depth index " << j;
+    }
+}
+
 int main(int argc, char **argv)
 {
   ::testing::InitGoogleTest(&argc, argv);

@@ -9,14 +9,14 @@ using namespace usp::coupling;
 TEST(ProfileMetrics, AnalyticProfile)
 {
   // sigma(z) = -S sin(pi z / d) for z < d, then a tensile tail: peak -S at
-  // d/2, zero crossing at d, compressive integral -2 S d / pi.
+  // d/2, zero crossing at d, compressive integral -2 S d / pi; tensile below.
   const double S = 300e6, d = 400e-6;
   std::vector<double> z, s;
   for (int i = 0; i <= 2000; ++i)
     {
       z.push_back(i * 1e-6);
       s.push_back(z.back() < d ? -S * std::sin(M_PI * z.back() / d)
-                               : 50e6 * std::sin(M_PI * (z.back() - d) / d));
+                               : 50e6 * std::sin(M_PI * (z.back() - d) / (8 * d)));
     }
   const auto m = profile_metrics(z, s);
   EXPECT_NEAR(m.peak_stress_Pa, -S, 1e-6 * S);
@@ -59,4 +59,122 @@ TEST(NodeWeights, ClampsOutsideTheNodes)
   const auto [k, lambda] = locate({1.0, 2.0, 3.0}, 2.5);
   EXPECT_EQ(k, 1u);
   EXPECT_DOUBLE_EQ(lambda, 0.5);
+}
+
+// ---------------------------------------------------------------------
+// Sample maps on synthetic records.
+#include <random>
+
+#include "coupling/sample_maps.h"
+
+namespace
+{
+  NodeTable two_nodes()
+  {
+    // Profiles linear in V between two nodes; print diameter 0.2 to 0.6 mm.
+    NodeTable t;
+    t.velocity = {1.0, 5.0};
+    for (int j = 0; j <= 50; ++j)
+      t.depth.push_back(j * 1e-5);
+    std::vector<double> a, b;
+    for (const double z : t.depth)
+      {
+        a.push_back(-100e6 * std::exp(-z / 1e-4) + 10e6);
+        b.push_back(-300e6 * std::exp(-z / 2e-4) + 20e6);
+      }
+    t.sigma          = {a, b};
+    t.print_diameter = {0.2e-3, 0.6e-3};
+    return t;
+  }
+
+  ImpactRecord random_record(std::size_t n, double length, double width, double x_max, unsigned seed)
+  {
+    std::mt19937_64                  rng(seed);
+    std::uniform_real_distribution<> ux(0, x_max), uy(0, width), uv(1.0, 5.0), ua(0, 90);
+    ImpactRecord                     r;
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        r.x.push_back(ux(rng));
+        r.y.push_back(uy(rng));
+        r.normal_velocity.push_back(uv(rng));
+        r.angle_deg.push_back(ua(rng));
+      }
+    (void)length;
+    return r;
+  }
+} // namespace
+
+TEST(SampleMaps, UniformRecordGivesFlatMapsWithinTheNoise)
+{
+  const double L = 0.08, B = 0.04, T = 10;
+  const auto   rec   = random_record(64000, L, B, L, 1);
+  const auto   table = two_nodes();
+  const auto   m     = compute_sample_maps(rec, L, B, T, 0.01, table, 30, 0.98, 0, 1);
+  ASSERT_EQ(m.nx, 8u);
+  ASSERT_EQ(m.ny, 4u);
+  // 2000 impacts per cell: Poisson noise 1/sqrt(2000) = 2.2 %.
+  const auto h = heterogeneity(m.density, std::vector<double>(m.impacts.size(), 1.0));
+  EXPECT_LT(h.coefficient_of_variation, 3 / std::sqrt(2000.0));
+  EXPECT_GT(h.coefficient_of_variation, 0.2 / std::sqrt(2000.0)) << "no noise at all: not random?";
+  EXPECT_NEAR(h.max, 2000 / (0.01 * 0.01 * T) * 1.1, 2000 / (0.01 * 0.01 * T) * 0.2);
+  const auto hv = heterogeneity(m.mean_velocity, m.impacts);
+  EXPECT_LT(hv.coefficient_of_variation, 0.02);
+  for (const int f : m.too_few)
+    EXPECT_EQ(f, 0);
+}
+
+TEST(SampleMaps, AllImpactsInOneHalf)
+{
+  const double L = 0.08, B = 0.04, T = 10;
+  const auto   rec = random_record(32000, L, B, L / 2, 2);
+  const auto   m   = compute_sample_maps(rec, L, B, T, 0.01, two_nodes(), 30, 0.98, 0, 1);
+  for (std::size_t iy = 0; iy < m.ny; ++iy)
+    for (std::size_t ix = 0; ix < m.nx; ++ix)
+      {
+        const std::size_t c = iy * m.nx + ix;
+        if (ix < m.nx / 2)
+          {
+            EXPECT_NEAR(m.impacts[c], 2000, 5 * std::sqrt(2000.0));
+            // Avrami with <a^2> = (0.1^2 + 0.1 * 0.3 + 0.3^2) / 3 mm^2 for a uniform in [0.1, 0.3] mm.
+            const double a2 = (0.01 + 0.03 + 0.09) / 3 * 1e-6;
+            EXPECT_NEAR(m.coverage[c], 1 - std::exp(-m.impacts[c] * M_PI * a2 / 1e-4), 0.01);
+            EXPECT_EQ(m.too_few[c], 0);
+          }
+        else
+          {
+            EXPECT_EQ(m.impacts[c], 0);
+            EXPECT_EQ(m.coverage[c], 0);
+            EXPECT_TRUE(std::isinf(m.time_to_coverage[c]));
+            EXPECT_EQ(m.too_few[c], 1);
+          }
+      }
+}
+
+TEST(SampleMaps, CellAveragesAddBackToTheWholeSampleAverage)
+{
+  const double L = 0.08, B = 0.04;
+  const auto   rec   = random_record(5000, L, B, L, 3);
+  const auto   table = two_nodes();
+  const auto   m     = compute_sample_maps(rec, L, B, 1, 0.013, table, 30, 0.98, 0, 1);
+  const auto   w     = node_weights(table.velocity, rec.normal_velocity);
+  for (std::size_t j = 0; j < table.depth.size(); ++j)
+    {
+      double whole = 0, from_cells = 0;
+      for (std::size_t k = 0; k < w.size(); ++k)
+        whole += w[k] * table.sigma[k][j];
+      for (std::size_t c = 0; c < m.profiles.size(); ++c)
+        from_cells += m.impacts[c] * m.profiles[c][j] / rec.size();
+      EXPECT_NEAR(from_cells, whole, 1e-6 * 300e6);
+    }
+  // Coverage follows Avrami for the known print areas.
+  double printed = 0;
+  for (const double v : rec.normal_velocity)
+    {
+      const double a = 0.5 * (0.2e-3 + (v - 1) / 4 * 0.4e-3);
+      printed += M_PI * a * a;
+    }
+  double mean_cov = 0;
+  for (std::size_t c = 0; c < m.coverage.size(); ++c)
+    mean_cov += m.coverage[c] / m.coverage.size();
+  EXPECT_NEAR(mean_cov, 1 - std::exp(-printed / (L * B)), 0.03);
 }

@@ -1,0 +1,143 @@
+// Maps over the sample; the model is in sample_maps.h.
+#include "coupling/sample_maps.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+
+#include "coupling/pipeline.h"
+
+namespace usp::coupling
+{
+  namespace
+  {
+    std::vector<double> combine(const std::vector<double> &w, const std::vector<std::vector<double>> &profiles)
+    {
+      std::vector<double> out(profiles.front().size(), 0.0);
+      for (std::size_t k = 0; k < w.size(); ++k)
+        if (w[k] != 0)
+          for (std::size_t j = 0; j < out.size(); ++j)
+            out[j] += w[k] * profiles[k][j];
+      return out;
+    }
+
+    double interpolate(const std::vector<double> &nodes, const std::vector<double> &values, double v)
+    {
+      if (nodes.size() == 1)
+        return values[0];
+      const auto [k, lambda] = locate(nodes, v);
+      return (1 - lambda) * values[k] + lambda * values[k + 1];
+    }
+  } // namespace
+
+  SampleMaps compute_sample_maps(const ImpactRecord &record, double length, double width, double duration,
+                                 double cell_size, const NodeTable &nodes, int minimum_impacts,
+                                 double target_coverage, int bootstrap_samples, std::uint64_t seed)
+  {
+    SampleMaps m;
+    m.target_coverage = target_coverage;
+    m.nx              = std::max<std::size_t>(1, static_cast<std::size_t>(std::round(length / cell_size)));
+    m.ny              = std::max<std::size_t>(1, static_cast<std::size_t>(std::round(width / cell_size)));
+    m.dx              = length / m.nx;
+    m.dy              = width / m.ny;
+    const std::size_t cells = m.nx * m.ny;
+
+    std::vector<std::vector<std::size_t>> members(cells);
+    for (std::size_t i = 0; i < record.size(); ++i)
+      {
+        const auto ix = std::min(m.nx - 1, static_cast<std::size_t>(std::max(0.0, record.x[i] / m.dx)));
+        const auto iy = std::min(m.ny - 1, static_cast<std::size_t>(std::max(0.0, record.y[i] / m.dy)));
+        members[iy * m.nx + ix].push_back(i);
+      }
+
+    const double nan  = std::numeric_limits<double>::quiet_NaN();
+    const double area = m.dx * m.dy;
+    for (auto *map : {&m.impacts, &m.density, &m.mean_velocity, &m.mean_velocity_error, &m.mean_angle, &m.coverage,
+                      &m.time_to_coverage, &m.peak_stress, &m.peak_stress_error, &m.compressive_depth})
+      map->assign(cells, nan);
+    m.profiles.assign(cells, std::vector<double>(nodes.depth.size(), 0.0));
+    m.too_few.assign(cells, 0);
+
+    std::mt19937_64 rng(seed ^ 0x5bd1e995ULL);
+    for (std::size_t c = 0; c < cells; ++c)
+      {
+        const auto &ids = members[c];
+        const double n  = ids.size();
+        m.impacts[c]    = n;
+        m.density[c]    = n / (area * duration);
+        m.too_few[c]    = static_cast<int>(n) < minimum_impacts;
+        double printed  = 0; // sum of print areas
+        for (const auto i : ids)
+          {
+            const double a = 0.5 * interpolate(nodes.velocity, nodes.print_diameter, record.normal_velocity[i]);
+            printed += M_PI * a * a;
+          }
+        m.coverage[c]         = 1 - std::exp(-printed / area);
+        m.time_to_coverage[c] = printed > 0 ? -std::log(1 - target_coverage) * area * duration / printed
+                                            : std::numeric_limits<double>::infinity();
+        if (ids.empty())
+          continue;
+        std::vector<double> v;
+        double              angle = 0;
+        for (const auto i : ids)
+          {
+            v.push_back(record.normal_velocity[i]);
+            angle += record.angle_deg[i] / n;
+          }
+        const double mean = std::accumulate(v.begin(), v.end(), 0.0) / n;
+        double       var  = 0;
+        for (const double x : v)
+          var += (x - mean) * (x - mean);
+        var /= std::max(1.0, n - 1);
+        m.mean_velocity[c]       = mean;
+        m.mean_velocity_error[c] = std::sqrt(var / n);
+        m.mean_angle[c]          = angle;
+        m.profiles[c]            = combine(node_weights(nodes.velocity, v), nodes.sigma);
+        const auto metrics       = profile_metrics(nodes.depth, m.profiles[c]);
+        m.peak_stress[c]         = metrics.peak_stress_Pa;
+        m.compressive_depth[c]   = metrics.compressive_depth_m;
+        if (bootstrap_samples > 1 && ids.size() > 1)
+          {
+            std::uniform_int_distribution<std::size_t> pick(0, v.size() - 1);
+            std::vector<double>                         resampled(v.size()), peaks;
+            for (int b = 0; b < bootstrap_samples; ++b)
+              {
+                for (auto &x : resampled)
+                  x = v[pick(rng)];
+                peaks.push_back(
+                  profile_metrics(nodes.depth, combine(node_weights(nodes.velocity, resampled), nodes.sigma))
+                    .peak_stress_Pa);
+              }
+            const double mp = std::accumulate(peaks.begin(), peaks.end(), 0.0) / peaks.size();
+            double       s  = 0;
+            for (const double p : peaks)
+              s += (p - mp) * (p - mp);
+            m.peak_stress_error[c] = std::sqrt(s / (peaks.size() - 1));
+          }
+      }
+    return m;
+  }
+
+  Heterogeneity heterogeneity(const std::vector<double> &map, const std::vector<double> &impacts)
+  {
+    Heterogeneity h;
+    std::vector<double> v;
+    for (std::size_t c = 0; c < map.size(); ++c)
+      if (impacts[c] > 0 && std::isfinite(map[c]))
+        v.push_back(map[c]);
+    if (v.empty())
+      return h;
+    h.max              = *std::max_element(v.begin(), v.end());
+    h.min              = *std::min_element(v.begin(), v.end());
+    h.max_over_min     = h.min != 0 ? h.max / h.min : std::numeric_limits<double>::infinity();
+    const double mean  = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+    double       var   = 0;
+    for (const double x : v)
+      var += (x - mean) * (x - mean);
+    var /= std::max<std::size_t>(1, v.size() - 1);
+    h.coefficient_of_variation = mean != 0 ? std::sqrt(var) / std::abs(mean) : 0;
+    return h;
+  }
+} // namespace usp::coupling

@@ -1,0 +1,67 @@
+#pragma once
+// Where on the sample: maps of the impacts and of the residual stress over
+// a grid of cells of the sample surface (docs/theory_pipeline.md, "Maps").
+//
+// For a cell c of area A_c holding the N_c impacts of a record of duration
+// T, with normal velocities V_i and print radii a_i = d(V_i)/2 (the impact
+// model's print diameter, interpolated between the velocity nodes):
+//
+//   impact density      n_c   = N_c / (A_c T)                      (1/(m^2 s))
+//   coverage after T    C_c   = 1 - exp(-sum_i pi a_i^2 / A_c)     (Avrami: random,
+//                                                                   independent prints)
+//   time to coverage C* t_c   = -ln(1 - C*) A_c T / sum_i pi a_i^2
+//   residual stress     <sigma>_c(z) = sum_k W_k^c sigma(z; v_k),  W^c the node
+//                                     weights of the cell's impacts alone,
+//
+// so the impact-weighted mean of the cell profiles is the whole-sample
+// average exactly (linearity in the weights). Each cell's mean velocity
+// carries its standard error s/sqrt(N_c), its peak stress a bootstrap
+// standard deviation over its own impacts; cells with fewer than the set
+// minimum of impacts are flagged.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace usp::coupling
+{
+  struct ImpactRecord
+  {
+    std::vector<double> normal_velocity; // m/s, > 0
+    std::vector<double> x, y;            // m, impact point on the sample
+    std::vector<double> angle_deg;       // incidence, 0 = normal
+    std::size_t size() const { return normal_velocity.size(); }
+  };
+
+  struct NodeTable
+  {
+    std::vector<double>              velocity;       // increasing, m/s
+    std::vector<std::vector<double>> sigma;          // residual profile per node, Pa
+    std::vector<double>              print_diameter; // m
+    std::vector<double>              depth;          // m
+  };
+
+  struct SampleMaps
+  {
+    std::size_t nx = 0, ny = 0; // cells along x and y; arrays are row-major, ny rows of nx
+    double      dx = 0, dy = 0; // cell edges, m
+    std::vector<double> impacts, density, mean_velocity, mean_velocity_error, mean_angle, coverage,
+      time_to_coverage, peak_stress, peak_stress_error, compressive_depth;
+    std::vector<std::vector<double>> profiles; // per cell
+    std::vector<int> too_few;                  // 1 where the cell holds fewer than the minimum
+    double target_coverage = 0.98;
+  };
+
+  /// Maps over the sample [0, length] x [0, width] (m) for impacts recorded
+  /// over `duration` (s), cells of about `cell_size` (m).
+  SampleMaps compute_sample_maps(const ImpactRecord &record, double length, double width, double duration,
+                                 double cell_size, const NodeTable &nodes, int minimum_impacts,
+                                 double target_coverage, int bootstrap_samples, std::uint64_t seed);
+
+  /// max/min and coefficient of variation of a map over the cells that hold
+  /// at least one impact.
+  struct Heterogeneity
+  {
+    double max = 0, min = 0, max_over_min = 0, coefficient_of_variation = 0;
+  };
+  Heterogeneity heterogeneity(const std::vector<double> &map, const std::vector<double> &impacts);
+} // namespace usp::coupling
