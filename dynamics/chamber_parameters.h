@@ -17,6 +17,11 @@ namespace usp::dynamics
   /// fixed_plane: the surface stays at z = 0 but has the sine's velocity.
   enum class SonotrodeModel { exact, fixed_plane };
 
+  /// constant: the study's rule, tangential relative velocity times mu, no
+  /// spin. rough: spheres with spin, Walton's model (Coulomb friction
+  /// coefficient and tangential restitution beta; simulation.h).
+  enum class TangentialModel { constant, rough };
+
   enum Surface : int { shot_surface = 0, wall_surface = 1, top_surface = 2, bot_surface = 3 };
   inline constexpr int n_surfaces = 4;
 
@@ -45,6 +50,9 @@ namespace usp::dynamics
       {RestitutionLaw(0.91, 1.0), RestitutionLaw(0.6, 1.0), RestitutionLaw(0.6, 1.0), RestitutionLaw(0.91, 1.0)}};
     double tangential_restitution = 5.0 / 7.0; // multiplies the tangential relative velocity
     double elastic_below = 1e-4;               // m/s: contacts slower than this are elastic
+    TangentialModel tangential_model = TangentialModel::constant;
+    double friction_coefficient = 0.2;      // rough: Coulomb limit |J_t| <= f J_n
+    double rough_tangential_restitution = 0; // rough: beta, contact-point tangential velocity -> -beta times it
 
     // Run.
     double end_time = 30.0;    // s
@@ -60,7 +68,8 @@ namespace usp::dynamics
 
     // Outputs of `usp chamber` (read by coupling/chamber_stage.cc only).
     bool make_plots = true;
-    double flush_interval = 1.0; // s of simulated time between flushes of impacts.h5
+    double flush_interval = 1.0;      // s of simulated time between flushes of impacts.h5
+    double checkpoint_interval = 5.0; // s of simulated time between checkpoints (0: none)
 
     double shot_radius() const { return 0.5 * shot_diameter; }
     double shot_mass() const;

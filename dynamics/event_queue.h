@@ -9,6 +9,7 @@
 // when they outnumber the live ones, which keeps memory O(N).
 #include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace usp::dynamics
@@ -50,6 +51,9 @@ namespace usp::dynamics
       std::make_heap(heap.begin(), heap.end(), Later{});
     }
     const std::vector<Event> &entries() const { return heap; }
+    /// Restores entries() as saved (already a heap): a restart continues
+    /// with the very same calendar.
+    void assign(std::vector<Event> entries) { heap = std::move(entries); }
 
   private:
     // Ties broken by owner and type so that the order of simultaneous events

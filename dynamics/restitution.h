@@ -14,7 +14,7 @@
 // relative normal speed, m/s) a contact is elastic, C = 1. With a threshold
 // speed u the sequence of bounces of a shot resting on a surface cannot
 // accumulate (each bounce lasts at least 2u/g), so the event rate stays
-// bounded; the energy involved, u^2/2 per unit mass, is 1e-9 of that of a
+// bounded; the energy involved, u^2/2 per unit mass, is 1e-8 of that of a
 // 1 m/s impact for u = 1e-4 m/s.
 #include <vector>
 

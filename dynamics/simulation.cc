@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <istream>
+#include <ostream>
 #include <sstream>
 
 namespace usp::dynamics
@@ -169,8 +171,10 @@ namespace usp::dynamics
     if (positions.size() != velocities.size())
       throw std::invalid_argument("set_state: as many velocities as positions");
     prm.shot_count = positions.size();
+    now = observed;
     setup_cells();
     particles.assign(positions.size(), Particle{});
+    shot_id.clear();
     for (std::uint32_t i = 0; i < positions.size(); ++i)
     {
       Eigen::Vector3d r = positions[i];
@@ -185,8 +189,59 @@ namespace usp::dynamics
     energy_contacts = 0;
   }
 
+  void Simulation::reorder()
+  {
+    // Shot that are neighbours in space become neighbours in memory (sorted
+    // by cell), so the neighbour scans of large systems hit the cache: the
+    // collision rate at N = 1e5 was half that at N = 1e3 without it. The
+    // calendar is rebuilt from the current state, which finds the same
+    // events. Deterministic: triggered by the event count.
+    events_at_reorder = count.events();
+    if (particles.size() < 4096)
+      return;
+    std::vector<std::uint32_t> order(particles.size());
+    for (std::uint32_t i = 0; i < order.size(); ++i)
+      order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [this](std::uint32_t a, std::uint32_t b) { return grid.cell_of(a) < grid.cell_of(b); });
+    std::vector<Particle> sorted(particles.size());
+    std::vector<std::uint32_t> ids(particles.size()), cells(particles.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k)
+    {
+      sorted[k] = particles[order[k]];
+      ids[k] = shot_id[order[k]];
+      cells[k] = static_cast<std::uint32_t>(grid.cell_of(order[k]));
+    }
+    particles.swap(sorted);
+    shot_id.swap(ids);
+    if (!spin.empty())
+    {
+      std::vector<Eigen::Vector3d> spun(spin.size());
+      for (std::uint32_t k = 0; k < order.size(); ++k)
+        spun[k] = spin[order[k]];
+      spin.swap(spun);
+    }
+    for (std::uint32_t k = 0; k < shot_id.size(); ++k)
+      slot_of_shot[shot_id[k]] = k;
+    setup_cells();
+    for (std::uint32_t k = 0; k < particles.size(); ++k)
+      grid.insert(k, static_cast<int>(cells[k])); // the cells the events left them in
+    queue.clear();
+    for (std::uint32_t i = 0; i < particles.size(); ++i)
+      predict(i);
+  }
+
   void Simulation::rebuild_calendar()
   {
+    if (shot_id.size() != particles.size())
+    {
+      shot_id.resize(particles.size());
+      slot_of_shot.resize(particles.size());
+      for (std::uint32_t i = 0; i < particles.size(); ++i)
+        shot_id[i] = slot_of_shot[i] = i;
+    }
+    if (prm.tangential_model == TangentialModel::rough)
+      spin.assign(particles.size(), Eigen::Vector3d::Zero());
     queue.clear();
     for (std::uint32_t i = 0; i < particles.size(); ++i)
       predict(i);
@@ -194,15 +249,15 @@ namespace usp::dynamics
 
   Eigen::Vector3d Simulation::position(std::size_t i) const
   {
-    const Particle &p = particles[i];
-    const double s = now - p.t;
+    const Particle &p = particles[slot_of_shot[i]];
+    const double s = observed - p.t;
     return p.r + p.v * s + 0.5 * acc * (s * s);
   }
 
   Eigen::Vector3d Simulation::velocity(std::size_t i) const
   {
-    const Particle &p = particles[i];
-    return p.v + acc * (now - p.t);
+    const Particle &p = particles[slot_of_shot[i]];
+    return p.v + acc * (observed - p.t);
   }
 
   double Simulation::kinetic_energy() const
@@ -210,7 +265,20 @@ namespace usp::dynamics
     double e = 0;
     for (std::size_t i = 0; i < particles.size(); ++i)
       e += velocity(i).squaredNorm();
-    return 0.5 * mass * e;
+    return 0.5 * mass * e + rotational_energy();
+  }
+
+  double Simulation::rotational_energy() const
+  {
+    double e = 0;
+    for (const Eigen::Vector3d &w : spin)
+      e += w.squaredNorm();
+    return 0.5 * 0.4 * mass * radius * radius * e;
+  }
+
+  Eigen::Vector3d Simulation::angular_velocity(std::size_t i) const
+  {
+    return spin.empty() ? Eigen::Vector3d::Zero() : spin[slot_of_shot[i]];
   }
 
   double Simulation::potential_energy() const
@@ -417,7 +485,10 @@ namespace usp::dynamics
         continue;
       }
       now = std::max(now, e.time);
+      observed = now;
       execute(e);
+      if (count.events() - events_at_reorder > 64 * particles.size() + 100000)
+        reorder();
       return true;
     }
   }
@@ -428,7 +499,7 @@ namespace usp::dynamics
     while (step(t))
       if (progress && ++n % progress_events == 0)
         progress(now);
-    now = std::max(now, t);
+    observed = std::max(now, t);
   }
 
   void Simulation::execute(const Event &e)
@@ -516,24 +587,47 @@ namespace usp::dynamics
     n.normalize();
     const Eigen::Vector3d g_rel = pa.v - pb.v;
     const double u = g_rel.dot(n);
-    const double e_before = 0.5 * mass * (pa.v.squaredNorm() + pb.v.squaredNorm());
+    const double inertia = 0.4 * mass * radius * radius;
+    const bool rough = !spin.empty();
+    auto spin_energy = [&]() { return rough ? 0.5 * inertia * (spin[a].squaredNorm() + spin[b].squaredNorm()) : 0.0; };
+    const double e_before = 0.5 * mass * (pa.v.squaredNorm() + pb.v.squaredNorm()) + spin_energy();
     const double vz_before = pa.v[2] + pb.v[2];
     if (u > 0.0)
     {
       const bool elastic = u < prm.elastic_below;
       count.regularised += elastic;
       const double c = elastic ? 1.0 : prm.restitution[shot_surface](u);
-      const double mu = elastic ? 1.0 : prm.tangential_restitution;
-      const Eigen::Vector3d g_t = g_rel - u * n;
-      const Eigen::Vector3d dv = (0.5 * (1.0 + c) * u) * n + (0.5 * (1.0 - mu)) * g_t;
-      pa.v -= dv;
-      pb.v += dv;
+      if (rough && !elastic)
+      {
+        const Eigen::Vector3d g_c = g_rel + radius * (spin[a] + spin[b]).cross(n);
+        const Eigen::Vector3d g_t = g_c - g_c.dot(n) * n;
+        const double j_n = 0.5 * mass * (1.0 + c) * u;
+        Eigen::Vector3d j_t = (mass / 7.0) * (1.0 + prm.rough_tangential_restitution) * g_t;
+        const double limit = prm.friction_coefficient * j_n, jt = j_t.norm();
+        if (jt > limit)
+          j_t *= limit / jt; // sliding: Coulomb
+        const Eigen::Vector3d J = j_n * n + j_t;
+        pa.v -= J / mass;
+        pb.v += J / mass;
+        const Eigen::Vector3d dw = -n.cross(J) / (0.4 * mass * radius);
+        spin[a] += dw;
+        spin[b] += dw;
+      }
+      else
+      {
+        const double mu = elastic ? 1.0 : prm.tangential_restitution;
+        const Eigen::Vector3d g_t = g_rel - u * n;
+        const Eigen::Vector3d dv = (0.5 * (1.0 + c) * u) * n + (0.5 * (1.0 - mu)) * g_t;
+        pa.v -= dv;
+        pb.v += dv;
+      }
       if (now >= prm.warm_up_time)
         ledger.pair_virial += mass * diameter * 0.5 * (1.0 + c) * u;
     }
     ++pa.counter;
     ++pb.counter;
-    book(shot_surface, e_before, 0.5 * mass * (pa.v.squaredNorm() + pb.v.squaredNorm()),
+    book(shot_surface, e_before,
+         0.5 * mass * (pa.v.squaredNorm() + pb.v.squaredNorm()) + spin_energy(),
          pa.v[2] + pb.v[2] - vz_before);
   }
 
@@ -542,44 +636,61 @@ namespace usp::dynamics
     advance(i);
     Particle &p = particles[i];
     const Eigen::Vector3d before = p.v;
+    const double inertia = 0.4 * mass * radius * radius;
+    const bool rough = !spin.empty();
+    const double e_before = 0.5 * mass * before.squaredNorm() + (rough ? 0.5 * inertia * spin[i].squaredNorm() : 0.0);
     // Both sonotrode models give the plate the sine's velocity.
-    const double w =
-      surface == bot_surface ? prm.amplitude * plate.omega * std::cos(plate.omega * now + plate.phase) : 0.0;
-    double rel = p.v[axis] - w; // normal relative velocity, sign along +axis
-    bool approaching = upper ? rel > 0.0 : rel < 0.0;
-    if (!approaching && surface == bot_surface && prm.sonotrode_model == SonotrodeModel::fixed_plane)
+    double w = surface == bot_surface ? prm.amplitude * plate.omega * std::cos(plate.omega * now + plate.phase) : 0.0;
+    const double rel = p.v[axis] - w; // normal relative velocity, sign along +axis
+    const bool approaching = upper ? rel > 0.0 : rel < 0.0;
+    bool contact = approaching;
+    if (!approaching && surface == bot_surface && prm.sonotrode_model == SonotrodeModel::fixed_plane && p.v[axis] < 0.0)
     {
       // The plate recedes faster than the shot falls: the cheap model
       // reflects off a still plate (see sonotrode.h).
-      const double u = -p.v[axis];
-      if (u > 0.0)
+      w = 0.0;
+      contact = true;
+    }
+    if (contact)
+    {
+      const double u = std::abs(p.v[axis] - w);
+      const bool elastic = u < prm.elastic_below;
+      const double c = restitution(surface, u);
+      if (rough && !elastic)
       {
-        const bool elastic = u < prm.elastic_below;
-        p.v[axis] = restitution(surface, u) * u;
+        Eigen::Vector3d n_out = Eigen::Vector3d::Zero();
+        n_out[axis] = upper ? 1.0 : -1.0;
+        Eigen::Vector3d wall_velocity = Eigen::Vector3d::Zero();
+        wall_velocity[axis] = w;
+        const Eigen::Vector3d g_c = p.v - wall_velocity + radius * spin[i].cross(n_out);
+        const double g_n = g_c.dot(n_out); // = u > 0
+        const Eigen::Vector3d g_t = g_c - g_n * n_out;
+        const double p_n = mass * (1.0 + c) * g_n;
+        Eigen::Vector3d p_t = -(2.0 / 7.0) * mass * (1.0 + prm.rough_tangential_restitution) * g_t;
+        const double limit = prm.friction_coefficient * p_n, pt = p_t.norm();
+        if (pt > limit)
+          p_t *= limit / pt;
+        const Eigen::Vector3d P = -p_n * n_out + p_t;
+        p.v += P / mass;
+        spin[i] += n_out.cross(P) / (0.4 * mass * radius);
+      }
+      else
+      {
+        p.v[axis] = w + (upper ? -c * u : c * u);
         if (!elastic)
           for (int k = 0; k < 3; ++k)
             if (k != axis)
               p.v[k] *= prm.tangential_restitution;
       }
     }
-    else if (approaching)
-    {
-      const double u = std::abs(rel);
-      const bool elastic = u < prm.elastic_below;
-      const double c = restitution(surface, u);
-      p.v[axis] = w + (upper ? -c * u : c * u);
-      if (!elastic)
-        for (int k = 0; k < 3; ++k)
-          if (k != axis)
-            p.v[k] *= prm.tangential_restitution;
-    }
     ++p.counter;
-    book(surface, 0.5 * mass * before.squaredNorm(), 0.5 * mass * p.v.squaredNorm(), p.v[2] - before[2]);
+    book(surface, e_before, 0.5 * mass * p.v.squaredNorm() + (rough ? 0.5 * inertia * spin[i].squaredNorm() : 0.0),
+         p.v[2] - before[2]);
     if (surface == top_surface && record_impacts && now >= prm.warm_up_time && approaching)
     {
       SampleImpact hit;
       hit.time = now;
-      hit.shot = i;
+      hit.shot = shot_id[i];
       hit.x = p.r[0];
       hit.y = p.r[1];
       hit.velocity_before = before;
@@ -622,6 +733,120 @@ namespace usp::dynamics
     return gap;
   }
 
+  namespace
+  {
+    const char checkpoint_magic[8] = {'U', 'S', 'P', 'C', 'H', 'K', '0', '1'};
+
+    template <class T>
+    void put(std::ostream &out, const T &value)
+    {
+      out.write(reinterpret_cast<const char *>(&value), sizeof(T));
+    }
+    template <class T>
+    void put_vector(std::ostream &out, const std::vector<T> &values)
+    {
+      put(out, static_cast<std::uint64_t>(values.size()));
+      out.write(reinterpret_cast<const char *>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(T)));
+    }
+    template <class T>
+    void get(std::istream &in, T &value)
+    {
+      if (!in.read(reinterpret_cast<char *>(&value), sizeof(T)))
+        throw std::runtime_error("checkpoint: truncated file");
+    }
+    template <class T>
+    void get_vector(std::istream &in, std::vector<T> &values)
+    {
+      std::uint64_t n = 0;
+      get(in, n);
+      if (n > (std::uint64_t(1) << 36))
+        throw std::runtime_error("checkpoint: corrupt file");
+      values.resize(n);
+      if (!in.read(reinterpret_cast<char *>(values.data()), static_cast<std::streamsize>(n * sizeof(T))))
+        throw std::runtime_error("checkpoint: truncated file");
+    }
+  } // namespace
+
+  void Simulation::save_checkpoint(std::ostream &out) const
+  {
+    out.write(checkpoint_magic, sizeof checkpoint_magic);
+    put(out, static_cast<std::uint64_t>(particles.size()));
+    put(out, diameter);
+    put(out, box);
+    put(out, now);
+    put(out, observed);
+    put(out, count);
+    put(out, ledger);
+    put(out, energy_initial);
+    put(out, energy_contacts);
+    put(out, events_at_reorder);
+    put_vector(out, particles);
+    put_vector(out, shot_id);
+    // Cell members in slot order: the order of the neighbour scans, hence
+    // of ties, is part of the state.
+    std::vector<std::uint32_t> cells;
+    for (std::size_t c = 0; c < grid.n_cells(); ++c)
+    {
+      cells.push_back(grid.size(static_cast<int>(c)));
+      for (std::uint32_t m = 0; m < grid.size(static_cast<int>(c)); ++m)
+        cells.push_back(grid.members(static_cast<int>(c))[m]);
+    }
+    put_vector(out, cells);
+    put_vector(out, queue.entries());
+    put_vector(out, sample_impacts);
+    put_vector(out, spin);
+    if (!out)
+      throw std::runtime_error("checkpoint: write failed");
+  }
+
+  void Simulation::load_checkpoint(std::istream &in)
+  {
+    char magic[8];
+    if (!in.read(magic, sizeof magic) || !std::equal(magic, magic + 8, checkpoint_magic))
+      throw std::runtime_error("checkpoint: not a usp chamber checkpoint (or of another version)");
+    std::uint64_t n = 0;
+    double d = 0;
+    std::array<double, 3> b{};
+    get(in, n);
+    get(in, d);
+    get(in, b);
+    if (n != particles.size() || d != diameter || b != box)
+      throw std::runtime_error("checkpoint: written for other parameters (number or diameter of shot, chamber size)");
+    get(in, now);
+    get(in, observed);
+    get(in, count);
+    get(in, ledger);
+    get(in, energy_initial);
+    get(in, energy_contacts);
+    get(in, events_at_reorder);
+    get_vector(in, particles);
+    get_vector(in, shot_id);
+    std::vector<std::uint32_t> cells;
+    get_vector(in, cells);
+    std::vector<Event> entries;
+    get_vector(in, entries);
+    get_vector(in, sample_impacts);
+    get_vector(in, spin);
+    if (spin.size() != (prm.tangential_model == TangentialModel::rough ? n : 0))
+      throw std::runtime_error("checkpoint: written with another tangential model (rough spheres or not)");
+    if (particles.size() != n || shot_id.size() != n)
+      throw std::runtime_error("checkpoint: corrupt file");
+    slot_of_shot.resize(n);
+    for (std::uint32_t k = 0; k < n; ++k)
+      slot_of_shot[shot_id[k]] = k;
+    setup_cells();
+    std::size_t pos = 0;
+    for (std::size_t c = 0; c < grid.n_cells(); ++c)
+    {
+      if (pos >= cells.size())
+        throw std::runtime_error("checkpoint: corrupt cell table");
+      const std::uint32_t members = cells[pos++];
+      for (std::uint32_t m = 0; m < members; ++m)
+        grid.insert(cells.at(pos++), static_cast<int>(c));
+    }
+    queue.assign(std::move(entries));
+  }
+
   bool Simulation::calendar_consistent() const
   {
     std::vector<char> live(particles.size(), 0);
@@ -629,7 +854,7 @@ namespace usp::dynamics
       if (e.owner_count == particles[e.owner].counter)
         live[e.owner] = 1;
     for (std::size_t i = 0; i < particles.size(); ++i)
-      if (!live[i] && (velocity(i).squaredNorm() > 0 || prm.gravity > 0))
+      if (!live[i] && (particles[i].v.squaredNorm() > 0 || prm.gravity > 0))
         return false;
     return true;
   }

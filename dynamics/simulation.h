@@ -19,6 +19,20 @@
 // Below `elastic_below` a contact is elastic (C = 1, mu = 1): the
 // regularisation against inelastic collapse.
 //
+// Rough spheres (TangentialModel::rough, Walton 1993): each shot also spins,
+// omega, moment of inertia I = k m R^2, k = 2/5. The contact-point relative
+// velocity g_c = (v_a - v_b) + R (omega_a + omega_b) x n has tangential part
+// g_t. The impulse J = J_n n + J_t on b (-J on a) is
+//     J_n = m/2 (1 + C) u,
+//     J_t = m/7 (1 + beta) g_t      (sticking: g_t -> -beta g_t), but
+//     J_t = f J_n g_t/|g_t|          if that exceeds the Coulomb limit f J_n;
+// v_a -= J/m, v_b += J/m, omega_a and omega_b += -(n x J) / (k m R).
+// Against a surface (outward normal n from the shot, impulse P on the shot):
+//     P_n = -m (1 + C) g_n n,  P_t = -(2/7) m (1 + beta) g_t, |P_t| <= f |P_n|,
+//     v += P/m,  omega += (n x P) / (k m R).
+// beta = 0 with a large f is the study's mu = 5/7 when the spin is thrown away
+// after each contact: the constant model is rough sticking without memory.
+//
 // Stability rules, applied where the events are made: an approaching pair
 // that overlaps by round-off collides now; a receding one never collides; a
 // plate contact needs G' < 0; each event is re-validated (owner and partner
@@ -26,10 +40,12 @@
 // the normal relative velocity strictly, so no event can repeat at the same
 // instant.
 #include <Eigen/Core>
+#include <Eigen/Geometry> // cross products (rough spheres)
 
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <iosfwd>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -95,11 +111,14 @@ namespace usp::dynamics
     /// Processes the next event if it is not later than `limit`; false otherwise.
     bool step(double limit);
 
-    double time() const { return now; }
+    /// The time the state is observed at: the last event, or the end of run_until.
+    double time() const { return observed; }
     std::size_t size() const { return particles.size(); }
     Eigen::Vector3d position(std::size_t i) const;
     Eigen::Vector3d velocity(std::size_t i) const;
-    double kinetic_energy() const;
+    double kinetic_energy() const;   // translation and rotation
+    double rotational_energy() const;
+    Eigen::Vector3d angular_velocity(std::size_t i) const;
     double potential_energy() const; // m g z, z of the centre
     /// E(now) - E(0) - (sum of the energy changes at all contacts): round-off only.
     double energy_ledger_residual() const;
@@ -112,12 +131,21 @@ namespace usp::dynamics
     void set_record_impacts(bool on) { record_impacts = on; }
     std::size_t calendar_size() const { return queue.size(); }
     const CellList &cells() const { return grid; }
+    /// Cell of shot i (its cell-list index).
+    int cell_of_shot(std::size_t i) const { return grid.cell_of(slot_of_shot[i]); }
 
     /// Largest overlap 1 - |r_a - r_b| / D over all touching pairs (0: none).
     double max_overlap() const;
     /// Smallest gap between a shot and the plate, in m (exact model: the
     /// moving surface), +inf without a plate.
     double min_plate_gap() const;
+    /// Binary checkpoint of the whole state (particles, cells, calendar,
+    /// counters, balances, recorded impacts): a simulation built with the
+    /// same parameters and loaded from it continues exactly as the saved one
+    /// would have. load_checkpoint throws std::runtime_error on a mismatch.
+    void save_checkpoint(std::ostream &out) const;
+    void load_checkpoint(std::istream &in);
+
     /// Every shot that moves has a live event of its own in the calendar
     /// (the invariant the lazy invalidation rests on); O(N + calendar).
     bool calendar_consistent() const;
@@ -131,6 +159,10 @@ namespace usp::dynamics
       double t;
       std::uint32_t counter;
     };
+    // Angular velocities (rough spheres only, constant in flight), by
+    // internal index; kept apart so the smooth model's particle stays 64
+    // bytes, one cache line.
+    std::vector<Eigen::Vector3d> spin;
 
     void setup_cells();
     void place_randomly();
@@ -155,7 +187,12 @@ namespace usp::dynamics
     std::vector<Particle> particles;
     CellList grid;
     EventQueue queue;
-    double now = 0;
+    double now = 0;      // time of the last event: predictions start here
+    double observed = 0; // >= now: position()/velocity() are evaluated here
+    std::vector<std::uint32_t> shot_id;  // internal index -> shot id
+    std::vector<std::uint32_t> slot_of_shot; // shot id -> internal index
+    std::uint64_t events_at_reorder = 0;
+    void reorder();
     EventCounts count;
     SurfaceBalance ledger;
     double energy_initial = 0, energy_contacts = 0;

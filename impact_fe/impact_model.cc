@@ -55,6 +55,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -136,7 +137,7 @@ namespace usp::impact_fe
     std::vector<PlasticState> history, trial;
     std::vector<Tensor2> stress_history, stress_trial;
     std::vector<double> qp_weight; // 2 pi r JxW
-    double time_assembly = 0, time_solve = 0;
+    double time_assembly = 0, time_solve = 0, target_kinetic_energy = 0;
     int factorizations = 0;
     // A sparse direct solver: at a few thousand unknowns in 2-D it beats
     // any iterative one, and the tangent of a contact problem with
@@ -144,12 +145,24 @@ namespace usp::impact_fe
     // LU of an earlier tangent; slower, the triangular solves cost a third
     // of a factorisation here.)
     std::unique_ptr<SparseDirectUMFPACK> lu;
+    // Dynamic target (Newmark, beta = 1/4, gamma = 1/2: the trapezoidal
+    // rule, unconditionally stable and without numerical damping):
+    //     a_{n+1} = (u_{n+1} - u_n - dt v_n) / (beta dt^2) - (1/(2 beta) - 1) a_n,
+    //     residual f_int(u) + M a_{n+1}, tangent K + M / (beta dt^2),
+    //     v_{n+1} = v_n + dt ((1 - gamma) a_n + gamma a_{n+1}),
+    // M the consistent, r-weighted mass matrix. The contact reaction then
+    // includes the inertia of the target.
+    SparseMatrix<double> mass_matrix;
+    Vector<double> u_old, v_old, a_old;
+    static constexpr double beta = 0.25, gamma = 0.5;
+    void assemble_mass_matrix();
+    Vector<double> newmark_acceleration(double dt) const;
     void solve_linear(Vector<double> &du, const Vector<double> &rhs);
 
     void make_mesh();
     void setup_system();
     void assemble(double dt, bool matrix);
-    bool solve_equilibrium(double delta, double dt, bool contact, int &iterations);
+    bool solve_equilibrium(double delta, double dt, bool contact, int &iterations, bool inertia = false);
     double gap_target(double r, double delta) const;
     double contact_force() const;
     double contact_radius(double delta) const;
@@ -336,10 +349,46 @@ namespace usp::impact_fe
     return std::min(std::max(a, r0), r1);
   }
 
-  bool AxisymmetricImpact::solve_equilibrium(double delta, double dt, bool contact, int &iterations)
+  void AxisymmetricImpact::assemble_mass_matrix()
+  {
+    mass_matrix.reinit(sparsity);
+    FEValues<2> fv(fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    const unsigned int n = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    const double rho = p.target.density_kg_m3;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fv.reinit(cell);
+        cell->get_dof_indices(dofs);
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            const double w = rho * 2 * M_PI * fv.quadrature_point(q)[0] * fv.JxW(q);
+            for (unsigned int i = 0; i < n; ++i)
+              for (unsigned int j = 0; j < n; ++j)
+                if (fe.system_to_component_index(i).first == fe.system_to_component_index(j).first)
+                  mass_matrix.add(dofs[i], dofs[j], fv.shape_value(i, q) * fv.shape_value(j, q) * w);
+          }
+      }
+    u_old.reinit(dof_handler.n_dofs());
+    v_old.reinit(dof_handler.n_dofs());
+    a_old.reinit(dof_handler.n_dofs());
+  }
+
+  Vector<double> AxisymmetricImpact::newmark_acceleration(double dt) const
+  {
+    Vector<double> a(solution);
+    a -= u_old;
+    a.add(-dt, v_old);
+    a *= 1.0 / (beta * dt * dt);
+    a.add(-(1.0 / (2 * beta) - 1), a_old);
+    return a;
+  }
+
+  bool AxisymmetricImpact::solve_equilibrium(double delta, double dt, bool contact, int &iterations, bool inertia)
   {
     Vector<double> du(dof_handler.n_dofs()), rhs(dof_handler.n_dofs());
-    int changes_seen = 0;
+    int changes_seen = 0, backtracks = 0, changed_before = -1;
+    double residual_before = std::numeric_limits<double>::max();
     for (int it = 0; it < p.max_newton_iterations; ++it)
       {
         auto t0 = std::chrono::steady_clock::now();
@@ -350,6 +399,13 @@ namespace usp::impact_fe
         catch (const SolverError &)
           {
             return false; // a return mapping that fails: cut the step
+          }
+        if (inertia)
+          {
+            Vector<double> Ma(dof_handler.n_dofs());
+            mass_matrix.vmult(Ma, newmark_acceleration(dt));
+            f_int += Ma;
+            system_matrix.add(1.0 / (beta * dt * dt), mass_matrix);
           }
         time_assembly += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         // Active set update from the current state.
@@ -388,6 +444,20 @@ namespace usp::impact_fe
                    changed));
         if (changed == 0 && residual < p.newton_tolerance * reference && gap_error < 1e-12 * a_est)
           return true;
+        // Backtracking: a full Newton step into a strongly curved part of
+        // the flow curve (first yield under a few contact nodes) can raise
+        // the residual; halve the step while it does and the constraints
+        // stay the same.
+        if (it > 1 && changed == 0 && changed_before == 0 && residual > residual_before && backtracks < 5)
+          {
+            solution.add(-0.5, du);
+            du *= 0.5;
+            ++backtracks;
+            continue;
+          }
+        backtracks = 0;
+        residual_before = residual;
+        changed_before = changed;
         if (!std::isfinite(residual))
           return false;
         for (types::global_dof_index d = 0; d < dof_handler.n_dofs(); ++d)
@@ -542,6 +612,8 @@ namespace usp::impact_fe
     const auto start = std::chrono::steady_clock::now();
     make_mesh();
     setup_system();
+    if (p.dynamic_target)
+      assemble_mass_matrix();
     ImpactResult res;
     res.impact_velocity_m_s = v0;
     res.dofs = int(dof_handler.n_dofs());
@@ -554,7 +626,7 @@ namespace usp::impact_fe
     const double dt_base = t_est / p.steps_per_contact_time;
     double t = 0, delta = 0, vel = v0, acc = 0, F = 0, dt = dt_base;
     double plastic_work = 0, max_vm = 0, max_peeq = 0, F_peak = 0, delta_max = 0, a_at_peak = 0;
-    double t_prev = 0, delta_prev = 0, F_prev = 0, vel_prev = v0;
+    double vel_prev = v0; // shot velocity at the last loaded state
     bool separated = false;
     int cuts_in_a_row = 0;
     res.history_time_s.push_back(0);
@@ -574,7 +646,7 @@ namespace usp::impact_fe
         int its = 0;
         u_saved = solution;
         active_saved = active;
-        if (!solve_equilibrium(delta_new, dt, true, its))
+        if (!solve_equilibrium(delta_new, dt, true, its, p.dynamic_target))
           {
             solution = u_saved;
             active = active_saved;
@@ -594,6 +666,16 @@ namespace usp::impact_fe
         const double acc_new = -F_new / mass;
         const double vel_new = vel + 0.5 * (acc + acc_new) * dt;
         commit_step(plastic_work, max_vm, max_peeq);
+        if (p.dynamic_target)
+          {
+            const Vector<double> a_new = newmark_acceleration(dt);
+            v_old.add(dt * (1 - gamma), a_old, dt * gamma, a_new);
+            a_old = a_new;
+            u_old = solution;
+            Vector<double> Mv(dof_handler.n_dofs());
+            mass_matrix.vmult(Mv, v_old);
+            target_kinetic_energy = 0.5 * (v_old * Mv);
+          }
         if (vel > 0 && vel_new <= 0 && acc_new < 0)
           delta_max = std::max(delta_max, delta_new - vel_new * vel_new / (2 * acc_new));
         delta_max = std::max(delta_max, delta_new);
@@ -604,9 +686,6 @@ namespace usp::impact_fe
             F_peak = F_new;
             a_at_peak = a_now;
           }
-        t_prev = t;
-        delta_prev = delta;
-        F_prev = F;
         vel_prev = vel;
         t += dt;
         delta = delta_new;
@@ -623,9 +702,6 @@ namespace usp::impact_fe
         if (F <= 0 && F_peak > 0 && vel < 0)
           separated = true;
       }
-    (void)t_prev;
-    (void)delta_prev;
-    (void)vel_prev;
     // The step that ended the contact: the end lies between the last
     // positive-force state (t_b, delta_b, F_b, v_b) and now. F^(2/3) is
     // linear in delta on a Hertzian unload: extrapolate it from the two
@@ -647,9 +723,13 @@ namespace usp::impact_fe
         }
       res.contact_time_s = t_b + tau;
       res.rebound_velocity_m_s = -(vel_prev - 0.4 * F_b / mass * tau);
-      (void)F_prev;
     }
 
+    if (p.dynamic_target)
+      log(format("  dynamic target: kinetic energy of the target at separation %.4g J (%.3g %% of the shot's), "
+                 "dropped by the quasi-static residual state",
+                 target_kinetic_energy, 100 * target_kinetic_energy / res.kinetic_energy_in_J));
+    res.target_kinetic_energy_J = target_kinetic_energy;
     // Residual state: no contact, equilibrium with the plastic strains kept.
     std::fill(active.begin(), active.end(), 0);
     int its = 0;

@@ -33,6 +33,7 @@ namespace usp::impact_fe
     double max_peeq = 0;                // largest equivalent plastic strain
     double estimated_contact_radius_m = 0; // the a priori estimate that sized the mesh
     int step_cuts = 0;
+    double target_kinetic_energy_J = 0; // dynamic target: at separation (waves), not in the residual state
   };
 
   /// Simulates one impact. LOG receives one line per event (may be empty).

@@ -220,12 +220,16 @@ namespace usp::impact_fe
     prm.enter_subsection("Time stepping");
     prm.declare_entry("Steps per contact time", "25", Integer(5, 100000),
                       "Base time step = estimated contact time / this (-); halved near separation.");
-    prm.declare_entry("Newton tolerance", "1e-8", Double(1e-14, 1e-2),
+    prm.declare_entry("Newton tolerance", "1e-6", Double(1e-14, 1e-2),
                       "Relative residual norm of the equilibrium iterations (-).");
     prm.declare_entry("Maximum Newton iterations", "25", Integer(2, 1000), "Per step (-).");
     prm.declare_entry("Maximum step cuts", "8", Integer(0, 30),
                       "Halvings of a step whose Newton iterations fail before the run stops (-).");
     prm.declare_entry("Maximum steps", "20000", Integer(10, 10000000), "Time steps before the run stops (-).");
+    prm.declare_entry("Target inertia", "false", Bool(),
+                      "false: quasi-static target (the default). true: the target's inertia by Newmark's "
+                      "trapezoidal rule, the reference that checks the quasi-static assumption; elastic waves "
+                      "reflect from the far boundaries.");
     prm.leave_subsection();
 
     prm.enter_subsection("Output");
@@ -311,6 +315,7 @@ namespace usp::impact_fe
     p.max_newton_iterations = prm.get_integer("Maximum Newton iterations");
     p.max_step_cuts = prm.get_integer("Maximum step cuts");
     p.max_steps = prm.get_integer("Maximum steps");
+    p.dynamic_target = prm.get_bool("Target inertia");
     prm.leave_subsection();
 
     prm.enter_subsection("Output");
@@ -326,7 +331,7 @@ namespace usp::impact_fe
     for (double v : p.velocities_m_s)
       vmax = std::max(vmax, v);
     const double a = estimated_contact_radius(p, vmax);
-    require(a < 0.5 * p.shot_radius(), "Impact velocity", vmax,
+    require(a < 0.5 * p.shot_radius(), p.velocities_m_s.empty() ? "Impact velocity" : "Velocities", vmax,
             "low enough that the estimated contact radius (" + std::to_string(a) +
               " m) stays below half the shot radius (small-strain contact)");
     return p;

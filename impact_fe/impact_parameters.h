@@ -74,10 +74,11 @@ namespace usp::impact_fe
 
     // Time stepping
     int steps_per_contact_time = 25; // dt = estimated contact time / this
-    double newton_tolerance = 1e-8;  // relative residual
+    double newton_tolerance = 1e-6;  // relative residual
     int max_newton_iterations = 25;
     int max_step_cuts = 8;
     int max_steps = 20000;
+    bool dynamic_target = false;     // Newmark inertia of the target (the reference for the quasi-static default)
 
     // Output
     double profile_depth_m = 1e-3;

@@ -26,6 +26,12 @@ namespace usp::impact_fe
     C_el = K * outer_product(unit_symmetric_tensor<3>(), unit_symmetric_tensor<3>()) + 2 * G * I_dev;
   }
 
+  double J2Plasticity::jc_hardening(double p) const
+  {
+    p = std::max(p, 0.0);
+    return p >= jc_p_reg ? m.jc_B_Pa * std::pow(p, m.jc_n) : m.jc_B_Pa * std::pow(jc_p_reg, m.jc_n) * p / jc_p_reg;
+  }
+
   double J2Plasticity::flow_stress(double p, double p_rate) const
   {
     switch (m.law)
@@ -37,11 +43,7 @@ namespace usp::impact_fe
           return m.yield_stress_Pa + m.voce_saturation_Pa * (1 - std::exp(-m.voce_rate * p)) +
                  m.hardening_modulus_Pa * p;
         case HardeningLaw::johnson_cook:
-          {
-            const double ratio = p_rate / m.jc_reference_rate_1_s;
-            const double rate_factor = ratio > 1 ? 1 + m.jc_C * std::log(ratio) : 1.0;
-            return (m.jc_A_Pa + m.jc_B_Pa * std::pow(std::max(p, 0.0), m.jc_n)) * rate_factor;
-          }
+          return (m.jc_A_Pa + jc_hardening(p)) * (1 + m.jc_C * std::log1p(p_rate / m.jc_reference_rate_1_s));
       }
     return m.yield_stress_Pa;
   }
@@ -58,16 +60,14 @@ namespace usp::impact_fe
           return m.voce_saturation_Pa * m.voce_rate * std::exp(-m.voce_rate * p) + m.hardening_modulus_Pa;
         case HardeningLaw::johnson_cook:
           {
-            // p^n has an infinite slope at p = 0: the floor keeps the
-            // tangent finite at first yield (its effect there is a smaller
-            // plastic correction of a tiny increment).
-            const double pe = std::max(p, 1e-9);
-            const double base = m.jc_A_Pa + m.jc_B_Pa * std::pow(pe, m.jc_n);
-            const double dbase = m.jc_B_Pa * m.jc_n * std::pow(pe, m.jc_n - 1);
-            const double ratio = dt > 0 ? dp / dt / m.jc_reference_rate_1_s : 0;
-            if (ratio > 1)
-              return dbase * (1 + m.jc_C * std::log(ratio)) + base * m.jc_C / dp;
-            return dbase;
+            const double base = m.jc_A_Pa + jc_hardening(p);
+            const double dbase = p >= jc_p_reg ? m.jc_B_Pa * m.jc_n * std::pow(p, m.jc_n - 1)
+                                               : m.jc_B_Pa * std::pow(jc_p_reg, m.jc_n - 1);
+            if (!(dt > 0))
+              return dbase;
+            const double ratio = dp / dt / m.jc_reference_rate_1_s;
+            return dbase * (1 + m.jc_C * std::log1p(ratio)) +
+                   base * m.jc_C / (1 + ratio) / (dt * m.jc_reference_rate_1_s);
           }
       }
     return 0;

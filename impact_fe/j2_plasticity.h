@@ -25,8 +25,12 @@
 // formed by forward differences of the projection (4 extra projections at a
 // plastic point): consistent to round-off, quadratic Newton convergence kept.
 //
-// The Johnson-Cook rate factor uses pdot = dp/dt and never drops below 1
-// (no softening below the reference rate). Temperature is ignored: at
+// Johnson-Cook is regularised where it is not smooth, because Newton's
+// method (global and local) stalls on an infinite slope: B p^n (n < 1) is
+// replaced by its chord below p_reg = 1e-4 (at most 0.3 B p_reg^n lower,
+// 3 MPa for Al 2024), and ln(pdot/pdot0), cut at 0 in the original, by
+// ln(1 + pdot/pdot0) (the same at impact rates, 1e3-1e5 /s; pdot = dp/dt).
+// Temperature is ignored: at
 // impact times of microseconds the heat stays where it is made, and the
 // thermal softening term is left out (said in docs/theory_impact.md).
 #include <deal.II/base/symmetric_tensor.h>
@@ -68,6 +72,8 @@ namespace usp::impact_fe
     TargetMaterial m;
     double G, K;
     Tensor4 C_el, I_dev;
+    static constexpr double jc_p_reg = 1e-4;
+    double jc_hardening(double p) const; // B p^n, regularised
     /// d sigma_y / d dp at p_n + dp (rate term included).
     double flow_stress_slope(double p_old, double dp, double dt) const;
     Tensor2 return_map(const Tensor2 &eps, const PlasticState &old, double dt, PlasticState &now, double &dp) const;

@@ -2,7 +2,10 @@
 # expected file by numdiff. Set USP_REGENERATE=1 in the environment to
 # rewrite the expected file instead (then review the diff).
 file(REMOVE_RECURSE ${OUT})
-separate_arguments(EXTRA_ARGS UNIX_COMMAND "${EXTRA}")
+get_filename_component(_parent ${OUT} DIRECTORY)
+file(MAKE_DIRECTORY ${_parent})
+# EXTRA and NUMDIFF_ARGS arrive as CMake lists.
+set(EXTRA_ARGS ${EXTRA})
 execute_process(COMMAND ${USP} ${SUB} ${PRM} --test-output -o ${OUT} ${EXTRA_ARGS}
   OUTPUT_FILE ${OUT}.output ERROR_FILE ${OUT}.stderr RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
@@ -17,7 +20,7 @@ endif()
 if(NOT EXISTS ${EXPECTED})
   message(FATAL_ERROR "no expected output ${EXPECTED} (run with USP_REGENERATE=1 once and review it)")
 endif()
-separate_arguments(ND UNIX_COMMAND "${NUMDIFF_ARGS}")
+set(ND ${NUMDIFF_ARGS})
 execute_process(COMMAND numdiff -q ${ND} ${EXPECTED} ${OUT}.output RESULT_VARIABLE diff_rc)
 if(NOT diff_rc EQUAL 0)
   execute_process(COMMAND numdiff ${ND} ${EXPECTED} ${OUT}.output OUTPUT_VARIABLE d)

@@ -81,9 +81,10 @@ int main(int argc, char **argv)
         double grading;
         int reference; // index of the reference case
       };
-      std::vector<Case> cases = {{4, 50, 1.5, 4},  {6, 50, 1.5, 4},   {8, 50, 1.5, 4}, {12, 50, 1.5, 4},
-                                 {16, 50, 1.5, 4}, {8, 25, 1.5, 6},   {8, 100, 1.5, 6}, {8, 50, 2.0, 4},
-                                 {12, 50, 2.0, 4}, {12, 25, 2.0, 4}};
+      // rows 1-5: mesh (reference row 5); rows 6-8: time step (reference row 8)
+      std::vector<Case> cases = {{4, 25, 2.0, 4},  {6, 25, 2.0, 4},  {8, 25, 2.0, 4},  {12, 25, 2.0, 4},
+                                 {16, 25, 2.0, 4}, {12, 12, 2.0, 7}, {12, 25, 2.0, 7}, {12, 50, 2.0, 7},
+                                 {12, 25, 1.5, 4}};
       if (!args.empty() && args[0] == "quick")
         cases = {{4, 50, 1.5, 2}, {6, 50, 1.5, 2}, {8, 50, 1.5, 2}};
       std::vector<ImpactResult> rs;
@@ -112,8 +113,8 @@ int main(int argc, char **argv)
                       err(r.print_diameter_m, ref.print_diameter_m), r.restitution,
                       err(r.restitution, ref.restitution), cases[i].reference + 1);
         }
-      // Richardson extrapolation of the peak residual stress from the
-      // mesh rows 8, 12, 16 (ratio 4/3... not constant: use 8 and 16 with 12).
+      // Richardson extrapolation of the peak residual stress from the mesh
+      // rows 8, 12, 16 cells/a: f = f_inf + c h^q solved for q by bisection.
       if (cases.size() > 4)
         {
           const double f1 = rs[2].peak_residual_stress_Pa, f2 = rs[3].peak_residual_stress_Pa,
@@ -124,6 +125,13 @@ int main(int argc, char **argv)
           const auto g = [&](double q) {
             return (f1 - f2) / (std::pow(h1, q) - std::pow(h2, q)) - (f2 - f3) / (std::pow(h2, q) - std::pow(h3, q));
           };
+          if (g(lo) * g(hi) > 0)
+            {
+              std::printf("\nRichardson (8, 12, 16 cells/a): no consistent order in (0.1, 6): the sequence %.2f, "
+                          "%.2f, %.2f MPa is not asymptotic\n",
+                          f1 / 1e6, f2 / 1e6, f3 / 1e6);
+              return 0;
+            }
           for (int it = 0; it < 100; ++it)
             {
               const double mid = 0.5 * (lo + hi);

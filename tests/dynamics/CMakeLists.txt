@@ -6,4 +6,9 @@ if(TARGET usp)
   # run_regression.cmake writes DIR.output beside the run folder DIR.
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/regression)
   usp_add_regression_test(chamber_small chamber ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm regression)
+  add_test(NAME regression.chamber_restart
+    COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/regression/chamber_restart
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.cmake)
+  set_tests_properties(regression.chamber_restart PROPERTIES LABELS regression TIMEOUT 300)
 endif()

@@ -97,6 +97,28 @@ TEST(ElasticGas, EnergyConservedOverAMillionEvents)
   EXPECT_LT(sim.max_overlap(), 1e-10);
 }
 
+// Above 4096 shot the particles are re-sorted in memory by cell every
+// 64 N + 1e5 events and the calendar is rebuilt: nothing physical may change.
+TEST(ElasticGas, ReorderingKeepsTheInvariants)
+{
+  auto p = gas_parameters(4 * 11 * 11 * 11, 0.28, 1.0);
+  Simulation sim(p);
+  sim.set_state(fcc(11, p.length), maxwellian(sim.size(), 3));
+  const double e0 = sim.kinetic_energy();
+  const Eigen::Vector3d v7 = sim.velocity(7);
+  sim.run_until(1e-9); // a few events only: shot 7 still flies freely
+  EXPECT_TRUE(v7.isApprox(sim.velocity(7)));
+  while (sim.counts().events() < 1200000) // two reorderings
+    ASSERT_TRUE(sim.step(1e9));
+  EXPECT_LT(std::abs(sim.kinetic_energy() - e0) / e0, 1e-10);
+  EXPECT_LT(sim.max_overlap(), 1e-10);
+  EXPECT_TRUE(sim.calendar_consistent());
+  Eigen::Vector3d momentum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < sim.size(); ++i)
+    momentum += sim.velocity(i);
+  EXPECT_LT(momentum.norm(), 1e-9 * std::sqrt(double(sim.size())));
+}
+
 TEST(ElasticGas, RelaxesToMaxwellBoltzmann)
 {
   auto p = gas_parameters(4 * 7 * 7 * 7, 0.25, 1.0);
@@ -222,7 +244,7 @@ namespace
       law = RestitutionLaw(e, 1e9);
     p.elastic_below = 0;
     p.warm_up_time = 0;
-    const double w = p.angular_frequency(), tau = 1 / p.frequency;
+    const double tau = 1 / p.frequency;
     const double gamma1 = M_PI * (1 - e) / (1 + e);
     const double phi = std::acos(std::min(1.0, gamma1 / gamma)) + phase_offset;
     p.phase = phi; // the plate is at phase phi at t = 0, the ball just left it
@@ -234,7 +256,6 @@ namespace
     Orbit o;
     o.phase0 = phi;
     std::uint64_t bots = 0;
-    (void)w;
     while (o.contacts.size() < static_cast<std::size_t>(n_contacts) && sim.step(1e9))
       if (sim.counts().bot != bots)
       {
@@ -347,7 +368,7 @@ TEST(HardCases, CornerTangentAndNewtonsCradle)
                   {Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(0, 0.1, 0), Eigen::Vector3d(0, -0.1, 0)});
     sim.run_until(0.01);
     EXPECT_EQ(sim.counts().pair, 0u);
-    EXPECT_EQ(sim.counts().wall, 2u + 0u * sim.counts().wall);
+    EXPECT_EQ(sim.counts().wall, 2u); // both walls at the same instant, once each
     EXPECT_NEAR(sim.velocity(0)[0], 1.0, 1e-15);
     EXPECT_NEAR(sim.velocity(0)[1], 1.0, 1e-15);
     EXPECT_FALSE(sim.outside_box(1e-15));
@@ -433,4 +454,73 @@ TEST(Chamber, BalancesAndRegularisationIndependence)
     EXPECT_NEAR(mean_vz[k] / mean_vz[1], 1.0, 0.03) << "Elastic below " << speeds[k];
     EXPECT_NEAR(rate[k] / rate[1], 1.0, 0.03) << "Elastic below " << speeds[k];
   }
+}
+
+// Rough spheres: a perfectly rough elastic gas (e = 1, beta = 1, no slip)
+// conserves translational plus rotational energy and shares it equally
+// between the 3 + 3 degrees of freedom (equipartition); in the chamber the
+// balances still close, and the spin energy the study misses is measured.
+TEST(RoughSpheres, EquipartitionInAPerfectlyRoughGas)
+{
+  auto p = gas_parameters(4 * 7 * 7 * 7, 0.25, 1.0);
+  p.tangential_model = TangentialModel::rough;
+  p.rough_tangential_restitution = 1.0;
+  p.friction_coefficient = 1e6;
+  Simulation sim(p);
+  sim.set_state(fcc(7, p.length), maxwellian(sim.size(), 21));
+  const double e0 = sim.kinetic_energy();
+  double share = 0;
+  int samples = 0;
+  while (sim.counts().pair < 200 * sim.size())
+  {
+    ASSERT_TRUE(sim.step(1e9));
+    if (sim.counts().pair > 50 * sim.size() && sim.counts().pair % 5000 == 0)
+    {
+      share += sim.rotational_energy() / (sim.kinetic_energy() - sim.rotational_energy());
+      ++samples;
+    }
+  }
+  std::printf("[ measured ] rough gas: rotational / translational energy %.4f, energy drift %.2g\n", share / samples,
+              std::abs(sim.kinetic_energy() - e0) / e0);
+  EXPECT_LT(std::abs(sim.kinetic_energy() - e0) / e0, 1e-10);
+  EXPECT_NEAR(share / samples, 1.0, 0.03);
+}
+
+TEST(RoughSpheres, ChamberBalancesAndSpinShare)
+{
+  ChamberParameters p;
+  p.end_time = 11;
+  p.warm_up_time = 1;
+  p.tangential_model = TangentialModel::rough;
+  Simulation sim(p);
+  sim.run_until(p.warm_up_time);
+  double p0 = 0;
+  for (std::size_t i = 0; i < sim.size(); ++i)
+    p0 += p.shot_mass() * sim.velocity(i)[2];
+  const double e0 = sim.kinetic_energy() + sim.potential_energy();
+  double share = 0;
+  for (int k = 1; k <= 10; ++k)
+  {
+    sim.run_until(p.warm_up_time + k);
+    share += sim.rotational_energy() / sim.kinetic_energy() / 10;
+  }
+  double p1 = 0;
+  for (std::size_t i = 0; i < sim.size(); ++i)
+    p1 += p.shot_mass() * sim.velocity(i)[2];
+  const auto &b = sim.balance();
+  double impulse = 0, change = 0;
+  for (int s = 0; s < n_surfaces; ++s)
+  {
+    impulse += b.impulse_z[s];
+    change += b.energy_change[s];
+  }
+  const double weight = sim.size() * p.shot_mass() * p.gravity, T = p.end_time - p.warm_up_time;
+  EXPECT_NEAR((impulse - (p1 - p0)) / (weight * T), 1.0, 1e-9);
+  EXPECT_NEAR((sim.kinetic_energy() + sim.potential_energy() - e0 - change) / (weight * p.height), 0.0, 1e-9);
+  EXPECT_LT(sim.max_overlap(), 1e-9);
+  const auto s = compute_statistics(sim.impacts(), p);
+  std::printf("[ measured ] rough chamber (f = 0.2, beta = 0): spin share of the kinetic energy %.4f, %llu impacts, "
+              "mean Vz %.4f m/s\n",
+              share, static_cast<unsigned long long>(s.sample_impacts), s.mean_normal_velocity);
+  EXPECT_GT(share, 0.0);
 }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "dynamics/event_queue.h"
 #include "dynamics/restitution.h"
@@ -168,4 +169,78 @@ TEST(Simulation, SampleImpactRecord)
   EXPECT_NEAR(hit.velocity_after[2], -0.6 * v_top, 1e-12);
   EXPECT_NEAR(hit.velocity_after[0], vx * 5.0 / 7.0, 1e-12);
   EXPECT_NEAR(hit.angle_deg, std::atan(vx / v_top) * 180 / M_PI, 1e-9);
+}
+
+// Restart: a run saved at 1 s and continued from the checkpoint records
+// exactly the impacts of the uninterrupted run.
+TEST(Checkpoint, RestartEqualsUninterruptedRun)
+{
+  ChamberParameters p;
+  p.end_time = 3;
+  p.warm_up_time = 0.2;
+  Simulation whole(p);
+  whole.run_until(p.end_time);
+
+  Simulation first(p);
+  first.run_until(1.0);
+  std::stringstream file;
+  first.save_checkpoint(file);
+  Simulation second(p);
+  second.load_checkpoint(file);
+  second.run_until(p.end_time);
+
+  ASSERT_EQ(second.impacts().size(), whole.impacts().size());
+  for (std::size_t k = 0; k < whole.impacts().size(); ++k)
+  {
+    EXPECT_EQ(second.impacts()[k].time, whole.impacts()[k].time);
+    EXPECT_EQ(second.impacts()[k].shot, whole.impacts()[k].shot);
+    EXPECT_EQ(second.impacts()[k].velocity_before, whole.impacts()[k].velocity_before);
+  }
+  EXPECT_EQ(second.counts().events(), whole.counts().events());
+  EXPECT_EQ(second.position(3), whole.position(3));
+
+  ChamberParameters other = p;
+  other.shot_count = 46;
+  Simulation wrong(other);
+  std::stringstream again;
+  first.save_checkpoint(again);
+  EXPECT_THROW(wrong.load_checkpoint(again), std::runtime_error);
+}
+
+// Rough spheres (Walton): a shot hitting the sample obliquely. Sticking
+// (large friction, beta = 0): the contact point stops, v_t' = 5/7 v_t and
+// the shot rolls, omega x (R n) = -v_t'. Sliding (small friction): the
+// tangential impulse is f times the normal one.
+TEST(RoughSpheres, ObliqueImpactStickingAndSliding)
+{
+  for (double f : {10.0, 0.05})
+  {
+    ChamberParameters p;
+    p.shot_count = 1;
+    p.amplitude = 0;
+    p.gravity = 0;
+    p.warm_up_time = 0;
+    p.tangential_model = TangentialModel::rough;
+    p.friction_coefficient = f;
+    p.rough_tangential_restitution = 0;
+    p.restitution[top_surface] = RestitutionLaw(0.6, 1e9);
+    Simulation sim(p);
+    const double vt = 1.0, vn = 2.0, R = p.shot_radius();
+    sim.set_state({Eigen::Vector3d(0.02, 0.018, p.height - R - 1e-3)}, {Eigen::Vector3d(vt, 0, vn)});
+    sim.run_until(1e-3);
+    ASSERT_EQ(sim.counts().top, 1u);
+    const Eigen::Vector3d v = sim.velocity(0), w = sim.angular_velocity(0);
+    EXPECT_NEAR(v[2], -0.6 * vn, 1e-12);
+    if (f > 1)
+    {
+      EXPECT_NEAR(v[0], 5.0 / 7.0 * vt, 1e-12);
+      const Eigen::Vector3d contact = v + R * w.cross(Eigen::Vector3d(0, 0, 1));
+      EXPECT_NEAR(contact[0], 0.0, 1e-12);
+      EXPECT_NEAR(contact[1], 0.0, 1e-12);
+    }
+    else
+      EXPECT_NEAR(vt - v[0], f * (1 + 0.6) * vn, 1e-12);
+    // Energy: translation + rotation, what the contact took is booked.
+    EXPECT_NEAR(sim.energy_ledger_residual(), 0.0, 1e-18);
+  }
 }

@@ -7,5 +7,28 @@ usp_add_gtest(test_impact_physics physics SOURCES test_impact_physics.cc LIBS us
 usp_deal_ii_target(test_impact_physics)
 
 if(TARGET usp)
+  # run_regression.cmake writes DIR.output beside DIR: the parent must exist
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/regression)
   usp_add_regression_test(impact_default impact ${CMAKE_SOURCE_DIR}/inputs/impact/regression.prm regression)
+endif()
+
+# Bad input at the command line: one clear message naming the entry, exit 2
+# (tests/unit/check_cli.cmake does the checking).
+if(TARGET usp)
+  function(impact_cli_test name regex)
+    add_test(NAME cli.${name}
+      COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DEXIT=2 "-DREGEX=${regex}"
+        "-DARGS=${ARGN}" -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR}/cli
+        -P ${CMAKE_SOURCE_DIR}/tests/unit/check_cli.cmake)
+    set_tests_properties(cli.${name} PROPERTIES LABELS unit TIMEOUT 120)
+  endfunction()
+  set(_cli ${CMAKE_CURRENT_BINARY_DIR}/cli)
+  file(WRITE ${_cli}/impact_fast.prm "set Impact velocity = 500\n")
+  file(WRITE ${_cli}/impact_small_target.prm "subsection Mesh\n  set Target size = 5\nend\n")
+  file(WRITE ${_cli}/impact_zero.prm "set Impact velocity = 0\n")
+  impact_cli_test(impact_negative_velocity "Velocities.*-2.*must be in" impact --set Velocities=1,-2 --validate)
+  impact_cli_test(impact_zero_velocity "impact_zero.prm.*Impact velocity" impact impact_zero.prm --validate)
+  impact_cli_test(impact_large_velocity "Impact velocity.*contact radius" impact impact_fast.prm --validate)
+  impact_cli_test(impact_target_too_small "Mesh/Target size.*fine zone" impact impact_small_target.prm --validate)
+  impact_cli_test(impact_elastic_shot "Shot/Rigid.*not implemented" impact --set Shot/Rigid=false --validate)
 endif()

@@ -187,3 +187,28 @@ TEST(ImpactHardCases, TenMetresPerSecondSoftAndNearElastic)
   EXPECT_LT(fast.restitution, simulate_impact(parameters(coarse), 3.0).restitution);
   EXPECT_GT(hard.restitution, 0.9);
 }
+
+TEST(ImpactValidation, QuasiStaticAgainstDynamicTarget)
+{
+  // The quasi-static assumption against Newmark inertia of the target, at
+  // the study's velocities (docs/theory_impact.md: < 2 % on the
+  // residual stress, < 3 % on the restitution).
+  for (double v : {3.0, 8.0})
+    {
+      const ImpactResult qs = simulate_impact(parameters(coarse), v);
+      const ImpactResult dyn = simulate_impact(parameters(with(coarse, {"Time stepping/Target inertia=true"})), v);
+      std::printf("V = %.1f m/s, quasi-static / dynamic: peak residual stress %.5g / %.5g Pa (%+.2f %%), restitution "
+                  "%.5f / %.5f (%+.2f %%), peak force %+.2f %%, contact time %+.2f %%, target kinetic energy at "
+                  "separation %.2f %% of the shot's\n",
+                  v, qs.peak_residual_stress_Pa, dyn.peak_residual_stress_Pa,
+                  100 * rel(dyn.peak_residual_stress_Pa, qs.peak_residual_stress_Pa), qs.restitution, dyn.restitution,
+                  100 * rel(dyn.restitution, qs.restitution), 100 * rel(dyn.peak_force_N, qs.peak_force_N),
+                  100 * rel(dyn.contact_time_s, qs.contact_time_s),
+                  100 * dyn.target_kinetic_energy_J / dyn.kinetic_energy_in_J);
+      EXPECT_LT(std::abs(rel(dyn.peak_residual_stress_Pa, qs.peak_residual_stress_Pa)), 0.02);
+      // the waves left in the target carry ~1 % of the energy: restitution
+      // is the quantity that feels the inertia most
+      EXPECT_LT(std::abs(rel(dyn.restitution, qs.restitution)), 0.03);
+      EXPECT_LT(std::abs(rel(dyn.compressive_depth_m, qs.compressive_depth_m)), 0.02);
+    }
+}

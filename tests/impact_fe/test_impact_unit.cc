@@ -98,7 +98,14 @@ TEST_P(HardeningLaws, TangentIsConsistent)
 
 INSTANTIATE_TEST_SUITE_P(Impact, HardeningLaws,
                          ::testing::Values(HardeningLaw::linear, HardeningLaw::voce, HardeningLaw::johnson_cook,
-                                           HardeningLaw::armstrong_frederick));
+                                           HardeningLaw::armstrong_frederick),
+                         [](const ::testing::TestParamInfo<HardeningLaw> &info) {
+                           std::string name = to_string(info.param);
+                           for (char &c : name)
+                             if (c == '-')
+                               c = '_';
+                           return name;
+                         });
 
 TEST(ImpactPlasticity, ElasticBelowYieldAndRateHardening)
 {
@@ -115,7 +122,7 @@ TEST(ImpactPlasticity, ElasticBelowYieldAndRateHardening)
   const double ss = von_mises(law.project_to_yield_surface(strain(1), PlasticState(), 1e2, slow, nullptr));
   EXPECT_GT(sf, ss);
   EXPECT_NEAR(law.flow_stress(0, 0), m.jc_A_Pa, 1e-6);
-  EXPECT_NEAR(law.flow_stress(0.1, 1e4), (m.jc_A_Pa + m.jc_B_Pa * std::pow(0.1, m.jc_n)) * (1 + m.jc_C * std::log(1e4)),
+  EXPECT_NEAR(law.flow_stress(0.1, 1e4), (m.jc_A_Pa + m.jc_B_Pa * std::pow(0.1, m.jc_n)) * (1 + m.jc_C * std::log1p(1e4)),
               1e-3);
 }
 
@@ -205,4 +212,32 @@ TEST(ImpactInputs, MaterialFilesMatchTheBuiltInTable)
       const std::string file = std::string(USP_SOURCE_DIR) + "/inputs/impact/" + scene + ".prm";
       EXPECT_NO_THROW(usp::parse_parameters(prm, usp::read_file(file), file); parse_impact_parameters(prm)) << file;
     }
+}
+
+TEST(ImpactPlasticity, JohnsonCookTangentNearFirstYield)
+{
+  // where p^n and the rate term are steepest: from the virgin state, at
+  // strains just above yield and impact-like steps
+  const TargetMaterial m = builtin_material("Al2024-T351");
+  const J2Plasticity law(m);
+  for (double s : {0.4, 0.42, 0.45, 0.5, 0.7})
+    for (double dt : {4e-7, 1e-6})
+      {
+        PlasticState now, tmp;
+        Tensor4 C;
+        const Tensor2 eps = strain(s);
+        law.project_to_yield_surface(eps, PlasticState(), dt, now, &C);
+        EXPECT_GT(now.equivalent_plastic_strain, 0) << s;
+        const double h = 1e-9;
+        for (unsigned int k = 0; k < 3; ++k)
+          {
+            Tensor2 d;
+            d[k][k] = h;
+            const Tensor2 fd = (law.project_to_yield_surface(eps + d, PlasticState(), dt, tmp, nullptr) -
+                                law.project_to_yield_surface(eps - d, PlasticState(), dt, tmp, nullptr)) /
+                               (2 * h);
+            EXPECT_LT((fd - C * d / h).norm(), 1e-4 * law.shear_modulus())
+              << "s " << s << " dt " << dt << " p " << now.equivalent_plastic_strain;
+          }
+      }
 }

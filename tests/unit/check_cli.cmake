@@ -1,7 +1,11 @@
 # Runs `usp ARGS` in WORKDIR and checks its exit code and that its output
 # (stdout + stderr) matches REGEX.
 file(MAKE_DIRECTORY ${WORKDIR})
-separate_arguments(args UNIX_COMMAND "${ARGS}")
+set(args ${ARGS}) # a CMake list: one element per argument...
+list(LENGTH args n_args)
+if(n_args EQUAL 1)
+  separate_arguments(args UNIX_COMMAND "${ARGS}") # ...or one shell-like string
+endif()
 execute_process(COMMAND ${USP} ${args} WORKING_DIRECTORY ${WORKDIR}
   OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc TIMEOUT 100)
 set(all "${out}${err}")
