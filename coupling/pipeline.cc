@@ -1080,18 +1080,6 @@ namespace usp::coupling
             .add("rms_normal_velocity_m_s", rms_v)
             .add("max_normal_velocity_m_s", v_max)
             .add("yield_onset_velocity_m_s", v_yield)
-            .add("averaged_peak_residual_stress_Pa", m_avg.peak_stress_Pa)
-            .add("averaged_depth_of_peak_m", m_avg.depth_of_peak_m)
-            .add("averaged_compressive_depth_m", m_avg.compressive_depth_m)
-            .add("averaged_compressive_integral_Pa_m", m_avg.compressive_integral_N_m)
-            .add("mean_velocity_peak_residual_stress_Pa", m_mean.peak_stress_Pa)
-            .add("mean_velocity_depth_of_peak_m", m_mean.depth_of_peak_m)
-            .add("mean_velocity_compressive_depth_m", m_mean.compressive_depth_m)
-            .add("mean_velocity_compressive_integral_Pa_m", m_mean.compressive_integral_N_m)
-            .add("rms_velocity_peak_residual_stress_Pa", m_rms.peak_stress_Pa)
-            .add("rms_velocity_depth_of_peak_m", m_rms.depth_of_peak_m)
-            .add("rms_velocity_compressive_depth_m", m_rms.compressive_depth_m)
-            .add("rms_velocity_compressive_integral_Pa_m", m_rms.compressive_integral_N_m)
             .add("mean_vs_averaged_peak_relative_difference",
                  relative_difference(m_mean.peak_stress_Pa, m_avg.peak_stress_Pa))
             .add("mean_vs_averaged_compressive_depth_relative_difference",
@@ -1117,6 +1105,13 @@ namespace usp::coupling
             .add_raw("units",
                      "{\"_Pa\": \"pascal, compressive negative\", \"_m\": \"metre\", \"_m_s\": "
                      "\"metre per second\", \"relative\": \"fraction\"}");
+          for (const auto &[prefix, m] : {std::make_pair("averaged", m_avg),
+                                          std::make_pair("mean_velocity", m_mean),
+                                          std::make_pair("rms_velocity", m_rms)})
+            s.add(std::string(prefix) + "_peak_residual_stress_Pa", m.peak_stress_Pa)
+              .add(std::string(prefix) + "_depth_of_peak_m", m.depth_of_peak_m)
+              .add(std::string(prefix) + "_compressive_depth_m", m.compressive_depth_m)
+              .add(std::string(prefix) + "_compressive_integral_Pa_m", m.compressive_integral_N_m);
           if (pp.two_way)
             s.add("two_way_sample_impacts", static_cast<long long>(coupled_velocities.size()))
               .add("two_way_mean_normal_velocity_m_s", coupled_mean_v)
