@@ -94,11 +94,9 @@ endif()
 configure_file(common/version.h.in ${CMAKE_BINARY_DIR}/generated/usp/version.h @ONLY)
 
 add_subdirectory(common)
-foreach(_dir dynamics impact_fe coupling)
-  if(EXISTS ${CMAKE_SOURCE_DIR}/${_dir}/CMakeLists.txt) # USP_BOOTSTRAP: while the stages are written
-    add_subdirectory(${_dir})
-  endif()
-endforeach()
+add_subdirectory(dynamics)
+add_subdirectory(impact_fe)
+add_subdirectory(coupling)
 add_subdirectory(app)
 
 enable_testing()

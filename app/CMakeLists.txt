@@ -4,9 +4,6 @@ target_compile_definitions(usp_cli PRIVATE USP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 usp_deal_ii_target(usp_cli)
 target_compile_options(usp_cli PRIVATE ${USP_WARNINGS})
 
-if(NOT TARGET usp_coupling) # USP_BOOTSTRAP
-  return()
-endif()
 add_executable(usp main.cc)
 target_link_libraries(usp PRIVATE usp_cli usp_coupling usp_impact_fe)
 usp_deal_ii_target(usp)

@@ -1,6 +1,4 @@
 # Benchmarks: programs that print figures (never tests).
-foreach(_dir dynamics impact_fe coupling)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/CMakeLists.txt)
-    add_subdirectory(${_dir})
-  endif()
-endforeach()
+add_subdirectory(dynamics)
+add_subdirectory(impact_fe)
+# bench/coupling/bench_pipeline.py drives build/usp (nothing to build).

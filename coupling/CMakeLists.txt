@@ -1,6 +1,3 @@
-if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/chamber_stage.cc OR NOT TARGET usp_impact_fe) # USP_BOOTSTRAP
-  return()
-endif()
 # usp_coupling: the stages' glue (parameters, outputs) and the pipeline.
 add_library(usp_coupling chamber_stage.cc pipeline.cc sample_maps.cc)
 target_link_libraries(usp_coupling PUBLIC usp_dynamics usp_impact_fe usp_prm usp_common)

@@ -5,9 +5,6 @@ usp_deal_ii_target(test_common)
 usp_add_gtest(test_hdf5_flavour unit SOURCES test_hdf5_flavour.cc LIBS usp_prm)
 usp_deal_ii_target(test_hdf5_flavour)
 
-if(NOT TARGET usp) # USP_BOOTSTRAP
-  return()
-endif()
 # The command line: help, version, bad input -> exit 2 with a clear message.
 # usp_cli_test(NAME EXPECTED_EXIT REGEX ARGS...)
 function(usp_cli_test name expected_exit regex)
