@@ -197,7 +197,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
     std::ostringstream s;
     s << "usp " << USP_VERSION << " (git " << USP_GIT_REVISION << ", " << USP_BUILD_TYPE << " build)\n"
       << "deal.II " << DEAL_II_PACKAGE_VERSION
-      << (std::string(DEAL_II_GIT_SHORTREV).empty() ? std::string() : " (git " DEAL_II_GIT_SHORTREV ")") << "\n"
+      << (std::string(DEAL_II_GIT_SHORTREV).empty() ? std::string() : " (git " DEAL_II_GIT_SHORTREV ")")
+      << "\n"
       << "HDF5 " << hdf5_version() << "\n";
     return s.str();
   }

@@ -42,8 +42,8 @@ namespace usp
   struct RunContext
   {
     RunContext(RunFolder &folder, dealii::ParameterHandler &prm)
-      : folder(folder)
-      , prm(prm)
+        : folder(folder)
+        , prm(prm)
     {}
     RunFolder &folder;
     dealii::ParameterHandler &prm; // parsed and checked

@@ -16,7 +16,7 @@
 #include "common/run_folder.h"
 
 #ifndef USP_SOURCE_DIR
-#  define USP_SOURCE_DIR "."
+#define USP_SOURCE_DIR "."
 #endif
 
 namespace usp::coupling
@@ -34,13 +34,22 @@ namespace usp::coupling
     struct Section
     {
       dealii::ParameterHandler &prm;
-      Section(dealii::ParameterHandler &p, const std::string &name) : prm(p) { prm.enter_subsection(name); }
-      ~Section() { prm.leave_subsection(); }
+      Section(dealii::ParameterHandler &p, const std::string &name)
+          : prm(p)
+      {
+        prm.enter_subsection(name);
+      }
+      ~Section()
+      {
+        prm.leave_subsection();
+      }
     };
 
     const char *surface_name[dynamics::n_surfaces] = {"shot", "wall", "top", "bot"};
-    const char *surface_doc[dynamics::n_surfaces] = {"shot-shot contacts", "shot-side wall contacts",
-                                                      "shot-sample (TOP) contacts", "shot-sonotrode (BOT) contacts"};
+    const char *surface_doc[dynamics::n_surfaces]  = {"shot-shot contacts",
+                                                      "shot-side wall contacts",
+                                                      "shot-sample (TOP) contacts",
+                                                      "shot-sonotrode (BOT) contacts"};
     // Study's Table 1 values (docs/theory_chamber.md for the thresholds).
     const char *c0_default[dynamics::n_surfaces] = {"0.91", "0.6", "0.6", "0.91"};
     const char *v0_default[dynamics::n_surfaces] = {"1.0", "1.0", "1.0", "1.0"};
@@ -59,34 +68,55 @@ namespace usp::coupling
       Section s(prm, "Chamber");
       prm.declare_entry("Length", "0.085", Double(1e-4, 100), "Chamber length L along x, m (0.0001 to 100).");
       prm.declare_entry("Width", "0.036", Double(1e-4, 100), "Chamber width B along y, m (0.0001 to 100).");
-      prm.declare_entry("Height", "0.045", Double(1e-4, 100),
+      prm.declare_entry("Height",
+                        "0.045",
+                        Double(1e-4, 100),
                         "Chamber height H along z: sonotrode rest position z = 0 to the sample z = H, m "
                         "(0.0001 to 100).");
       for (const char *axis : {"x", "y", "z"})
-        prm.declare_entry(std::string("Boundary ") + axis, "wall", Selection("wall|periodic"),
-                          std::string("Boundary along ") + axis +
-                            ": wall (side walls; along z the sonotrode below and the sample above) or periodic "
-                            "(tests: a gas, an unbounded plate). Unitless selection.");
-      prm.declare_entry("Gravity", "9.81", Double(0, 1000), "Gravitational acceleration along -z, m/s^2 (0 to 1000).");
+        prm.declare_entry(
+          std::string("Boundary ") + axis,
+          "wall",
+          Selection("wall|periodic"),
+          std::string("Boundary along ") + axis +
+            ": wall (side walls; along z the sonotrode below and the sample above) or periodic "
+            "(tests: a gas, an unbounded plate). Unitless selection.");
+      prm.declare_entry("Gravity",
+                        "9.81",
+                        Double(0, 1000),
+                        "Gravitational acceleration along -z, m/s^2 (0 to 1000).");
     }
     {
       Section s(prm, "Shot");
-      prm.declare_entry("Number of shot", "45", Integer(1, 100000000),
+      prm.declare_entry("Number of shot",
+                        "45",
+                        Integer(1, 100000000),
                         "Number of balls, unitless (1 to 1e8). Ignored if 'Total mass' > 0.");
-      prm.declare_entry("Total mass", "0", Double(0, 1e4),
-                        "Mass of the whole shot, kg (0 to 1e4); 0: use 'Number of shot'. Otherwise the number is "
-                        "the mass divided by one ball's mass, rounded to the nearest integer (5 g of 3 mm "
-                        "100Cr6 = 45 balls).");
+      prm.declare_entry(
+        "Total mass",
+        "0",
+        Double(0, 1e4),
+        "Mass of the whole shot, kg (0 to 1e4); 0: use 'Number of shot'. Otherwise the number is "
+        "the mass divided by one ball's mass, rounded to the nearest integer (5 g of 3 mm "
+        "100Cr6 = 45 balls).");
       prm.declare_entry("Diameter", "0.003", Double(1e-5, 1), "Ball diameter D, m (1e-5 to 1).");
-      prm.declare_entry("Density", "7800", Double(1, 1e5), "Ball density, kg/m^3 (1 to 1e5); 7800 = 100Cr6 steel.");
+      prm.declare_entry("Density",
+                        "7800",
+                        Double(1, 1e5),
+                        "Ball density, kg/m^3 (1 to 1e5); 7800 = 100Cr6 steel.");
     }
     {
       Section s(prm, "Sonotrode");
-      prm.declare_entry("Amplitude", "50e-6", Double(0, 1e-2),
-                        "Amplitude A of z_s(t) = A sin(2 pi Fr t + phase), m (0 to 0.01; below the shot radius).");
+      prm.declare_entry(
+        "Amplitude",
+        "50e-6",
+        Double(0, 1e-2),
+        "Amplitude A of z_s(t) = A sin(2 pi Fr t + phase), m (0 to 0.01; below the shot radius).");
       prm.declare_entry("Frequency", "20000", Double(0, 1e7), "Frequency Fr, Hz (0 to 1e7).");
       prm.declare_entry("Phase", "0", Double(-10, 10), "Phase of the sine at t = 0, rad (-10 to 10).");
-      prm.declare_entry("Sonotrode model", "exact", Selection("exact|fixed plane"),
+      prm.declare_entry("Sonotrode model",
+                        "exact",
+                        Selection("exact|fixed plane"),
                         "exact: the plate surface moves, contacts at the first root of the gap (safe-step "
                         "search); fixed plane: the surface stays at z = 0 with the sine's velocity (cheap). "
                         "Unitless selection.");
@@ -94,70 +124,115 @@ namespace usp::coupling
     {
       Section s(prm, "Restitution");
       for (int k = 0; k < dynamics::n_surfaces; ++k)
-      {
-        const std::string n = surface_name[k];
-        prm.declare_entry("C0 " + n, c0_default[k], Double(1e-3, 1),
-                          std::string("Normal restitution C0 of ") + surface_doc[k] +
-                            " below the threshold speed, unitless (0.001 to 1).");
-        prm.declare_entry("V0 " + n, v0_default[k], Double(1e-6, 1e3),
-                          std::string("Threshold speed V0 of ") + surface_doc[k] +
-                            ": C = C0 (V/V0)^(-1/4) above it, m/s (1e-6 to 1000); a large value gives a constant "
-                            "C0.");
-      }
-      prm.declare_entry("Top table speeds", "", List(Double(0), 0, 10000, ","),
+        {
+          const std::string n = surface_name[k];
+          prm.declare_entry("C0 " + n,
+                            c0_default[k],
+                            Double(1e-3, 1),
+                            std::string("Normal restitution C0 of ") + surface_doc[k] +
+                              " below the threshold speed, unitless (0.001 to 1).");
+          prm.declare_entry(
+            "V0 " + n,
+            v0_default[k],
+            Double(1e-6, 1e3),
+            std::string("Threshold speed V0 of ") + surface_doc[k] +
+              ": C = C0 (V/V0)^(-1/4) above it, m/s (1e-6 to 1000); a large value gives a constant "
+              "C0.");
+        }
+      prm.declare_entry("Top table speeds",
+                        "",
+                        List(Double(0), 0, 10000, ","),
                         "Optional restitution table of the sample: normal impact speeds, m/s, strictly "
                         "increasing, comma separated (empty: the power law C0 top, V0 top).");
-      prm.declare_entry("Top table values", "", List(Double(0, 1), 0, 10000, ","),
-                        "Restitution values of the table at those speeds, unitless in (0, 1], as many as speeds; "
-                        "interpolated linearly, constant beyond the ends.");
-      prm.declare_entry("Tangential restitution", "0.714285714285714", Double(0, 1),
+      prm.declare_entry(
+        "Top table values",
+        "",
+        List(Double(0, 1), 0, 10000, ","),
+        "Restitution values of the table at those speeds, unitless in (0, 1], as many as speeds; "
+        "interpolated linearly, constant beyond the ends.");
+      prm.declare_entry("Tangential restitution",
+                        "0.714285714285714",
+                        Double(0, 1),
                         "mu: the tangential relative velocity is multiplied by mu at each contact, unitless "
                         "(0 to 1); 5/7 = rolling without slip of a solid sphere.");
-      prm.declare_entry("Tangential model", "constant", Selection("constant|rough"),
-                        "constant: the study's rule (tangential relative velocity times 'Tangential restitution', "
-                        "no spin); rough: spheres with spin, Walton's model with 'Friction coefficient' and "
-                        "'Rough tangential restitution'. Unitless selection.");
-      prm.declare_entry("Friction coefficient", "0.2", Double(0, 1e6),
-                        "Rough model: Coulomb friction coefficient f, |tangential impulse| <= f normal impulse, "
-                        "unitless (0 to 1e6); 0.2 = dry steel on steel.");
-      prm.declare_entry("Rough tangential restitution", "0", Double(-1, 1),
-                        "Rough model: beta, a sticking contact turns the tangential velocity of the contact point "
-                        "g_t into -beta g_t, unitless (-1 smooth to 1 perfectly rough); 0 = rolling after contact.");
-      prm.declare_entry("Elastic below", "1e-4", Double(0, 1),
-                        "Regularisation against inelastic collapse: contacts with a normal relative speed below "
-                        "this are elastic, m/s (0 to 1).");
+      prm.declare_entry(
+        "Tangential model",
+        "constant",
+        Selection("constant|rough"),
+        "constant: the study's rule (tangential relative velocity times 'Tangential restitution', "
+        "no spin); rough: spheres with spin, Walton's model with 'Friction coefficient' and "
+        "'Rough tangential restitution'. Unitless selection.");
+      prm.declare_entry(
+        "Friction coefficient",
+        "0.2",
+        Double(0, 1e6),
+        "Rough model: Coulomb friction coefficient f, |tangential impulse| <= f normal impulse, "
+        "unitless (0 to 1e6); 0.2 = dry steel on steel.");
+      prm.declare_entry(
+        "Rough tangential restitution",
+        "0",
+        Double(-1, 1),
+        "Rough model: beta, a sticking contact turns the tangential velocity of the contact point "
+        "g_t into -beta g_t, unitless (-1 smooth to 1 perfectly rough); 0 = rolling after contact.");
+      prm.declare_entry(
+        "Elastic below",
+        "1e-4",
+        Double(0, 1),
+        "Regularisation against inelastic collapse: contacts with a normal relative speed below "
+        "this are elastic, m/s (0 to 1).");
     }
     {
       Section s(prm, "Run");
       prm.declare_entry("End time", "30", Double(0, 1e6), "Simulated (peening) time, s (0 to 1e6).");
-      prm.declare_entry("Warm-up time", "1", Double(0, 1e6),
+      prm.declare_entry("Warm-up time",
+                        "1",
+                        Double(0, 1e6),
                         "Statistics (impacts, balances) start at this time, s (0 to 1e6; below End time).");
-      prm.declare_entry("Initial speed", "0.5", Double(0, 100),
+      prm.declare_entry("Initial speed",
+                        "0.5",
+                        Double(0, 100),
                         "Speed of every ball at t = 0, random direction, m/s (0 to 100).");
-      prm.declare_entry("Initial height", "0", Double(0, 100),
+      prm.declare_entry("Initial height",
+                        "0",
+                        Double(0, 100),
                         "Balls are placed with their centres below this height, m (0 to 100); 0: the whole "
                         "chamber.");
-      prm.declare_entry("Cell size", "0", Double(0, 100),
-                        "Edge of the cells of the neighbour search, m (0 to 100); 0: automatic (about one ball "
-                        "per cell, at least one diameter). Changes speed, not results.");
+      prm.declare_entry(
+        "Cell size",
+        "0",
+        Double(0, 100),
+        "Edge of the cells of the neighbour search, m (0 to 100); 0: automatic (about one ball "
+        "per cell, at least one diameter). Changes speed, not results.");
     }
     {
       Section s(prm, "Coverage");
-      prm.declare_entry("Dynamic hardness", "1.5e9", Double(1e6, 1e11),
-                        "Mean contact pressure P of the sample during a dent, Pa (1e6 to 1e11): print diameter "
-                        "d = D (8 rho V^2 / (3 P))^(1/4).");
-      prm.declare_entry("Pixel size", "5e-5", Double(1e-7, 1e-2),
+      prm.declare_entry(
+        "Dynamic hardness",
+        "1.5e9",
+        Double(1e6, 1e11),
+        "Mean contact pressure P of the sample during a dent, Pa (1e6 to 1e11): print diameter "
+        "d = D (8 rho V^2 / (3 P))^(1/4).");
+      prm.declare_entry("Pixel size",
+                        "5e-5",
+                        Double(1e-7, 1e-2),
                         "Pixel of the coverage map of the sample, m (1e-7 to 0.01).");
     }
     {
       Section s(prm, "Output");
-      prm.declare_entry("Make plots", "true", Bool(),
+      prm.declare_entry("Make plots",
+                        "true",
+                        Bool(),
                         "Draw PNG plots with /usr/bin/python3 scripts/plot_chamber.py (true|false).");
-      prm.declare_entry("Flush interval", "1", Double(1e-6, 1e6),
+      prm.declare_entry("Flush interval",
+                        "1",
+                        Double(1e-6, 1e6),
                         "Simulated time between two flushes of impacts.h5.part, s (1e-6 to 1e6).");
-      prm.declare_entry("Checkpoint interval", "5", Double(0, 1e6),
-                        "Simulated time between two checkpoints (checkpoint.bin, the whole state; `usp chamber "
-                        "--restart DIR` continues from it), s (0 to 1e6; 0: none).");
+      prm.declare_entry(
+        "Checkpoint interval",
+        "5",
+        Double(0, 1e6),
+        "Simulated time between two checkpoints (checkpoint.bin, the whole state; `usp chamber "
+        "--restart DIR` continues from it), s (0 to 1e6; 0: none).");
     }
   }
 
@@ -166,38 +241,39 @@ namespace usp::coupling
     dynamics::ChamberParameters p;
     {
       Section s(prm, "Chamber");
-      p.length = prm.get_double("Length");
-      p.width = prm.get_double("Width");
-      p.height = prm.get_double("Height");
+      p.length            = prm.get_double("Length");
+      p.width             = prm.get_double("Width");
+      p.height            = prm.get_double("Height");
       const char *axes[3] = {"x", "y", "z"};
       for (int k = 0; k < 3; ++k)
-        p.boundary[k] = prm.get(std::string("Boundary ") + axes[k]) == "periodic" ? dynamics::Boundary::periodic
-                                                                                  : dynamics::Boundary::wall;
+        p.boundary[k] = prm.get(std::string("Boundary ") + axes[k]) == "periodic"
+                          ? dynamics::Boundary::periodic
+                          : dynamics::Boundary::wall;
       p.gravity = prm.get_double("Gravity");
     }
     double total_mass = 0;
     {
       Section s(prm, "Shot");
       p.shot_diameter = prm.get_double("Diameter");
-      p.shot_density = prm.get_double("Density");
-      total_mass = prm.get_double("Total mass");
-      p.shot_count = static_cast<std::size_t>(prm.get_integer("Number of shot"));
+      p.shot_density  = prm.get_double("Density");
+      total_mass      = prm.get_double("Total mass");
+      p.shot_count    = static_cast<std::size_t>(prm.get_integer("Number of shot"));
       if (total_mass > 0)
-      {
-        const double n = std::round(total_mass / p.shot_mass());
-        if (n < 1)
-          throw InputError("entry 'Shot/Total mass' = " + fmt(total_mass) + " kg: less than one ball of " +
-                           fmt(p.shot_mass()) + " kg");
-        p.shot_count = static_cast<std::size_t>(n);
-      }
+        {
+          const double n = std::round(total_mass / p.shot_mass());
+          if (n < 1)
+            throw InputError("entry 'Shot/Total mass' = " + fmt(total_mass) + " kg: less than one ball of " +
+                             fmt(p.shot_mass()) + " kg");
+          p.shot_count = static_cast<std::size_t>(n);
+        }
     }
     {
       Section s(prm, "Sonotrode");
-      p.amplitude = prm.get_double("Amplitude");
-      p.frequency = prm.get_double("Frequency");
-      p.phase = prm.get_double("Phase");
-      p.sonotrode_model =
-        prm.get("Sonotrode model") == "exact" ? dynamics::SonotrodeModel::exact : dynamics::SonotrodeModel::fixed_plane;
+      p.amplitude       = prm.get_double("Amplitude");
+      p.frequency       = prm.get_double("Frequency");
+      p.phase           = prm.get_double("Phase");
+      p.sonotrode_model = prm.get("Sonotrode model") == "exact" ? dynamics::SonotrodeModel::exact
+                                                                : dynamics::SonotrodeModel::fixed_plane;
     }
     {
       Section s(prm, "Restitution");
@@ -207,78 +283,82 @@ namespace usp::coupling
       const auto speeds = parse_double_list(prm.get("Top table speeds"), "Restitution/Top table speeds");
       const auto values = parse_double_list(prm.get("Top table values"), "Restitution/Top table values");
       if (speeds.size() != values.size())
-        throw InputError("entries 'Restitution/Top table speeds' and 'Top table values': " +
-                         std::to_string(speeds.size()) + " speeds but " + std::to_string(values.size()) +
-                         " values; they must have the same length");
+        throw InputError(
+          "entries 'Restitution/Top table speeds' and 'Top table values': " + std::to_string(speeds.size()) +
+          " speeds but " + std::to_string(values.size()) + " values; they must have the same length");
       if (!speeds.empty())
-      {
-        for (std::size_t k = 0; k < speeds.size(); ++k)
         {
-          if (k > 0 && !(speeds[k] > speeds[k - 1]))
-            throw InputError("entry 'Restitution/Top table speeds': must increase strictly (value " +
-                             std::to_string(k + 1) + " = " + fmt(speeds[k]) + " m/s)");
-          if (!(values[k] > 0 && values[k] <= 1))
-            throw InputError("entry 'Restitution/Top table values': value " + std::to_string(k + 1) + " = " +
-                             fmt(values[k]) + " must lie in (0, 1]");
+          for (std::size_t k = 0; k < speeds.size(); ++k)
+            {
+              if (k > 0 && !(speeds[k] > speeds[k - 1]))
+                throw InputError("entry 'Restitution/Top table speeds': must increase strictly (value " +
+                                 std::to_string(k + 1) + " = " + fmt(speeds[k]) + " m/s)");
+              if (!(values[k] > 0 && values[k] <= 1))
+                throw InputError("entry 'Restitution/Top table values': value " + std::to_string(k + 1) +
+                                 " = " + fmt(values[k]) + " must lie in (0, 1]");
+            }
+          p.restitution[dynamics::top_surface] = dynamics::RestitutionLaw::table(speeds, values);
         }
-        p.restitution[dynamics::top_surface] = dynamics::RestitutionLaw::table(speeds, values);
-      }
       p.tangential_restitution = prm.get_double("Tangential restitution");
-      p.elastic_below = prm.get_double("Elastic below");
-      p.tangential_model =
-        prm.get("Tangential model") == "rough" ? dynamics::TangentialModel::rough : dynamics::TangentialModel::constant;
-      p.friction_coefficient = prm.get_double("Friction coefficient");
+      p.elastic_below          = prm.get_double("Elastic below");
+      p.tangential_model       = prm.get("Tangential model") == "rough" ? dynamics::TangentialModel::rough
+                                                                        : dynamics::TangentialModel::constant;
+      p.friction_coefficient   = prm.get_double("Friction coefficient");
       p.rough_tangential_restitution = prm.get_double("Rough tangential restitution");
     }
     {
       Section s(prm, "Run");
-      p.end_time = prm.get_double("End time");
-      p.warm_up_time = prm.get_double("Warm-up time");
-      p.initial_speed = prm.get_double("Initial speed");
+      p.end_time       = prm.get_double("End time");
+      p.warm_up_time   = prm.get_double("Warm-up time");
+      p.initial_speed  = prm.get_double("Initial speed");
       p.initial_height = prm.get_double("Initial height");
-      p.cell_size = prm.get_double("Cell size");
+      p.cell_size      = prm.get_double("Cell size");
     }
     {
       Section s(prm, "Coverage");
       p.sample_dynamic_hardness = prm.get_double("Dynamic hardness");
-      p.coverage_resolution = prm.get_double("Pixel size");
+      p.coverage_resolution     = prm.get_double("Pixel size");
     }
     {
       Section s(prm, "Output");
-      p.make_plots = prm.get_bool("Make plots");
-      p.flush_interval = prm.get_double("Flush interval");
+      p.make_plots          = prm.get_bool("Make plots");
+      p.flush_interval      = prm.get_double("Flush interval");
       p.checkpoint_interval = prm.get_double("Checkpoint interval");
     }
 
     // Combinations.
-    const double D = p.shot_diameter;
-    const double dims[3] = {p.length, p.width, p.height};
+    const double D           = p.shot_diameter;
+    const double dims[3]     = {p.length, p.width, p.height};
     const char *dim_names[3] = {"Chamber/Length", "Chamber/Width", "Chamber/Height"};
     for (int k = 0; k < 3; ++k)
-    {
-      const bool periodic = p.boundary[k] == dynamics::Boundary::periodic;
-      const double need = periodic ? 3 * D : D + (k == 2 ? 2 * p.amplitude : 0.0);
-      if (!(dims[k] > need))
-        throw InputError("entry '" + std::string(dim_names[k]) + "' = " + fmt(dims[k]) + " m: must exceed " +
-                         fmt(need) + " m (" + (periodic ? "3 shot diameters on a periodic axis" : "one shot diameter") +
-                         ", 'Shot/Diameter' = " + fmt(D) + " m)");
-    }
+      {
+        const bool periodic = p.boundary[k] == dynamics::Boundary::periodic;
+        const double need   = periodic ? 3 * D : D + (k == 2 ? 2 * p.amplitude : 0.0);
+        if (!(dims[k] > need))
+          throw InputError("entry '" + std::string(dim_names[k]) + "' = " + fmt(dims[k]) +
+                           " m: must exceed " + fmt(need) + " m (" +
+                           (periodic ? "3 shot diameters on a periodic axis" : "one shot diameter") +
+                           ", 'Shot/Diameter' = " + fmt(D) + " m)");
+      }
     if (p.boundary[2] == dynamics::Boundary::wall && !(p.amplitude < 0.5 * D))
-      throw InputError("entry 'Sonotrode/Amplitude' = " + fmt(p.amplitude) + " m: must be below the shot radius " +
-                       fmt(0.5 * D) + " m");
+      throw InputError("entry 'Sonotrode/Amplitude' = " + fmt(p.amplitude) +
+                       " m: must be below the shot radius " + fmt(0.5 * D) + " m");
     if (p.initial_height > 0 && p.initial_height < D + p.amplitude)
-      throw InputError("entry 'Run/Initial height' = " + fmt(p.initial_height) + " m: must be 0 or at least " +
-                       fmt(D + p.amplitude) + " m (one diameter above the sonotrode's top)");
+      throw InputError("entry 'Run/Initial height' = " + fmt(p.initial_height) +
+                       " m: must be 0 or at least " + fmt(D + p.amplitude) +
+                       " m (one diameter above the sonotrode's top)");
     if (p.warm_up_time > p.end_time)
-      throw InputError("entry 'Run/Warm-up time' = " + fmt(p.warm_up_time) + " s: must not exceed 'Run/End time' = " +
-                       fmt(p.end_time) + " s");
+      throw InputError("entry 'Run/Warm-up time' = " + fmt(p.warm_up_time) +
+                       " s: must not exceed 'Run/End time' = " + fmt(p.end_time) + " s");
     if (p.cell_size > 0 && p.cell_size < D)
-      throw InputError("entry 'Run/Cell size' = " + fmt(p.cell_size) + " m: must be 0 (automatic) or at least the "
-                       "shot diameter " + fmt(D) + " m");
+      throw InputError("entry 'Run/Cell size' = " + fmt(p.cell_size) +
+                       " m: must be 0 (automatic) or at least the "
+                       "shot diameter " +
+                       fmt(D) + " m");
     // The shot must fit: random placement needs a packing of at most 0.3 of
     // the placement volume (the same test as dynamics::Simulation).
-    double h = p.initial_height > 0 ? std::min(p.initial_height, p.height) : p.height;
-    const double volume = p.length * p.width * (h - p.amplitude);
+    double h             = p.initial_height > 0 ? std::min(p.initial_height, p.height) : p.height;
+    const double volume  = p.length * p.width * (h - p.amplitude);
     const double packing = p.shot_count * M_PI / 6.0 * D * D * D / volume;
     if (packing > 0.3)
       throw InputError("entry 'Shot/Number of shot' = " + std::to_string(p.shot_count) + ": " +
@@ -291,8 +371,11 @@ namespace usp::coupling
 
   namespace
   {
-    void write_histogram(H5Writer &h5, const std::string &name, const dynamics::Histogram &hist,
-                         const std::string &unit, const std::string &what)
+    void write_histogram(H5Writer &h5,
+                         const std::string &name,
+                         const dynamics::Histogram &hist,
+                         const std::string &unit,
+                         const std::string &what)
     {
       h5.write(name + "/lower_edge", hist.lower_edge, unit, "lower bin edges of the histogram of " + what);
       h5.write(name + "/percent", hist.percent, "%", "share of the sample impacts in each bin, " + what);
@@ -302,10 +385,10 @@ namespace usp::coupling
     {
       const std::string script = std::string(USP_SOURCE_DIR) + "/scripts/plot_chamber.py";
       if (!file_exists(script))
-      {
-        folder.log("chamber: warning: no plot script " + script + ", no plots");
-        return;
-      }
+        {
+          folder.log("chamber: warning: no plot script " + script + ", no plots");
+          return;
+        }
       const std::string cmd = "/usr/bin/python3 '" + script + "' '" + folder.dir() + "' > '" +
                               folder.path("plot_chamber.log") + "' 2>&1";
       const int rc = std::system(cmd.c_str());
@@ -318,47 +401,48 @@ namespace usp::coupling
   ChamberStageResult run_chamber_stage(const dynamics::ChamberParameters &p, usp::RunContext &ctx)
   {
     dynamics::ChamberParameters prm = p;
-    prm.seed = ctx.seed;
-    const bool make_plots = prm.make_plots;
-    const double flush_interval = prm.flush_interval;
+    prm.seed                        = ctx.seed;
+    const bool make_plots           = prm.make_plots;
+    const double flush_interval     = prm.flush_interval;
 
     RunFolder &folder = ctx.folder;
-    const auto start = std::chrono::steady_clock::now();
+    const auto start  = std::chrono::steady_clock::now();
     std::unique_ptr<dynamics::Simulation> sim;
     try
-    {
-      sim = std::make_unique<dynamics::Simulation>(prm);
-    }
+      {
+        sim = std::make_unique<dynamics::Simulation>(prm);
+      }
     catch (const dynamics::PlacementError &e)
-    {
-      throw InputError(std::string("initial placement: ") + e.what());
-    }
+      {
+        throw InputError(std::string("initial placement: ") + e.what());
+      }
     catch (const std::invalid_argument &e)
-    {
-      throw InputError(e.what());
-    }
+      {
+        throw InputError(e.what());
+      }
     if (!ctx.restart_dir.empty())
-    {
-      const std::string path = ctx.restart_dir + "/checkpoint.bin";
-      if (!file_exists(path))
-        throw InputError("--restart " + ctx.restart_dir + ": no checkpoint.bin there (the run wrote none: see "
-                         "'Output/Checkpoint interval')");
-      std::istringstream in(read_file(path));
-      try
       {
-        sim->load_checkpoint(in);
+        const std::string path = ctx.restart_dir + "/checkpoint.bin";
+        if (!file_exists(path))
+          throw InputError("--restart " + ctx.restart_dir +
+                           ": no checkpoint.bin there (the run wrote none: see "
+                           "'Output/Checkpoint interval')");
+        std::istringstream in(read_file(path));
+        try
+          {
+            sim->load_checkpoint(in);
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw InputError("--restart " + ctx.restart_dir + ": " + e.what());
+          }
+        folder.log("chamber: restarting from " + path + " at t = " + fmt(sim->time()) + " s");
       }
-      catch (const std::runtime_error &e)
-      {
-        throw InputError("--restart " + ctx.restart_dir + ": " + e.what());
-      }
-      folder.log("chamber: restarting from " + path + " at t = " + fmt(sim->time()) + " s");
-    }
-    folder.log("chamber: " + std::to_string(sim->size()) + " balls of " + fmt(prm.shot_diameter * 1e3) + " mm, " +
-               fmt(prm.end_time) + " s, sonotrode " +
-               (prm.sonotrode_model == dynamics::SonotrodeModel::exact ? "exact" : "fixed plane") + ", cells " +
-               std::to_string(sim->cells().n(0)) + " x " + std::to_string(sim->cells().n(1)) + " x " +
-               std::to_string(sim->cells().n(2)) + ", seed " + std::to_string(prm.seed));
+    folder.log("chamber: " + std::to_string(sim->size()) + " balls of " + fmt(prm.shot_diameter * 1e3) +
+               " mm, " + fmt(prm.end_time) + " s, sonotrode " +
+               (prm.sonotrode_model == dynamics::SonotrodeModel::exact ? "exact" : "fixed plane") +
+               ", cells " + std::to_string(sim->cells().n(0)) + " x " + std::to_string(sim->cells().n(1)) +
+               " x " + std::to_string(sim->cells().n(2)) + ", seed " + std::to_string(prm.seed));
 
     H5Writer h5(folder.path("impacts.h5"));
     write_provenance(h5, ctx.provenance);
@@ -371,7 +455,9 @@ namespace usp::coupling
                                {"impacts/vx_after", "m/s", "velocity x after the impact"},
                                {"impacts/vy_after", "m/s", "velocity y after the impact"},
                                {"impacts/vz_after", "m/s", "velocity z after the impact"},
-                               {"impacts/normal_velocity", "m/s", "normal impact velocity Vz (> 0, towards the sample)"},
+                               {"impacts/normal_velocity",
+                                "m/s",
+                                "normal impact velocity Vz (> 0, towards the sample)"},
                                {"impacts/angle", "deg", "incidence angle: 0 normal, 90 grazing"}};
     for (const auto &s : series)
       h5.create_series(s[0], s[1], s[2]);
@@ -379,105 +465,128 @@ namespace usp::coupling
 
     ChamberStageResult result;
     std::size_t drained = 0;
-    auto drain = [&]() {
+    auto drain          = [&]() {
       const auto &imp = sim->impacts();
       for (; drained < imp.size(); ++drained)
-      {
-        const auto &i = imp[drained];
-        const double values[] = {i.time,
-                                 i.x,
-                                 i.y,
-                                 i.velocity_before[0],
-                                 i.velocity_before[1],
-                                 i.velocity_before[2],
-                                 i.velocity_after[0],
-                                 i.velocity_after[1],
-                                 i.velocity_after[2],
-                                 i.normal_velocity,
-                                 i.angle_deg};
-        for (std::size_t k = 0; k < std::size(series); ++k)
-          h5.append(series[k][0], values[k]);
-        h5.append("impacts/shot", static_cast<std::int64_t>(i.shot));
-      }
+        {
+          const auto &i         = imp[drained];
+          const double values[] = {i.time,
+                                   i.x,
+                                   i.y,
+                                   i.velocity_before[0],
+                                   i.velocity_before[1],
+                                   i.velocity_before[2],
+                                   i.velocity_after[0],
+                                   i.velocity_after[1],
+                                   i.velocity_after[2],
+                                   i.normal_velocity,
+                                   i.angle_deg};
+          for (std::size_t k = 0; k < std::size(series); ++k)
+            h5.append(series[k][0], values[k]);
+          h5.append("impacts/shot", static_cast<std::int64_t>(i.shot));
+        }
       h5.flush();
     };
 
     Progress progress(&folder, "chamber", prm.end_time, "s");
     double spin_share_sum = 0;
-    int spin_samples = 0;
-    double next_checkpoint = prm.checkpoint_interval > 0 ? sim->time() + prm.checkpoint_interval : 2 * prm.end_time;
+    int spin_samples      = 0;
+    double next_checkpoint =
+      prm.checkpoint_interval > 0 ? sim->time() + prm.checkpoint_interval : 2 * prm.end_time;
     for (double t = sim->time(); t < prm.end_time;)
-    {
-      t = std::min({prm.end_time, t + flush_interval, next_checkpoint});
-      sim->run_until(t, [&](double now) { progress.update(now); });
-      progress.update(t);
-      drain();
-      if (t > prm.warm_up_time)
       {
-        const double kinetic = sim->kinetic_energy();
-        spin_share_sum += kinetic > 0 ? sim->rotational_energy() / kinetic : 0.0;
-        ++spin_samples;
+        t = std::min({prm.end_time, t + flush_interval, next_checkpoint});
+        sim->run_until(t, [&](double now) { progress.update(now); });
+        progress.update(t);
+        drain();
+        if (t > prm.warm_up_time)
+          {
+            const double kinetic = sim->kinetic_energy();
+            spin_share_sum += kinetic > 0 ? sim->rotational_energy() / kinetic : 0.0;
+            ++spin_samples;
+          }
+        if (t >= next_checkpoint && t < prm.end_time)
+          {
+            // Written atomically: a run killed while writing keeps the previous one.
+            std::ostringstream out;
+            sim->save_checkpoint(out);
+            write_file_atomic(folder.path("checkpoint.bin"), out.str());
+            folder.log_file_only("chamber: checkpoint at t = " + fmt(t) + " s");
+            next_checkpoint += prm.checkpoint_interval;
+          }
       }
-      if (t >= next_checkpoint && t < prm.end_time)
-      {
-        // Written atomically: a run killed while writing keeps the previous one.
-        std::ostringstream out;
-        sim->save_checkpoint(out);
-        write_file_atomic(folder.path("checkpoint.bin"), out.str());
-        folder.log_file_only("chamber: checkpoint at t = " + fmt(t) + " s");
-        next_checkpoint += prm.checkpoint_interval;
-      }
-    }
     progress.finish();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-    result.impacts = sim->impacts();
-    result.statistics = dynamics::compute_statistics(result.impacts, prm);
-    result.counts = sim->counts();
-    result.balance = sim->balance();
-    result.wall_seconds = wall;
+    result.impacts           = sim->impacts();
+    result.statistics        = dynamics::compute_statistics(result.impacts, prm);
+    result.counts            = sim->counts();
+    result.balance           = sim->balance();
+    result.wall_seconds      = wall;
     result.events_per_second = wall > 0 ? result.counts.events() / wall : 0;
-    const double window = std::max(0.0, prm.end_time - prm.warm_up_time);
-    const double weight = sim->size() * prm.shot_mass() * prm.gravity;
+    const double window      = std::max(0.0, prm.end_time - prm.warm_up_time);
+    const double weight      = sim->size() * prm.shot_mass() * prm.gravity;
     double impulse = 0, dissipated = 0;
     for (int k = 0; k < dynamics::n_surfaces; ++k)
-    {
-      impulse += result.balance.impulse_z[k];
-      if (k != dynamics::bot_surface)
-        dissipated -= result.balance.energy_change[k];
-    }
-    result.impulse_balance = window > 0 && weight > 0 ? impulse / (weight * window) : 0;
-    result.power_in_W = window > 0 ? result.balance.energy_change[dynamics::bot_surface] / window : 0;
+      {
+        impulse += result.balance.impulse_z[k];
+        if (k != dynamics::bot_surface)
+          dissipated -= result.balance.energy_change[k];
+      }
+    result.impulse_balance    = window > 0 && weight > 0 ? impulse / (weight * window) : 0;
+    result.power_in_W         = window > 0 ? result.balance.energy_change[dynamics::bot_surface] / window : 0;
     result.power_dissipated_W = window > 0 ? dissipated / window : 0;
     result.energy_ledger_residual_J = sim->energy_ledger_residual();
-    result.rotational_energy_share = spin_samples > 0 ? spin_share_sum / spin_samples : 0.0;
+    result.rotational_energy_share  = spin_samples > 0 ? spin_share_sum / spin_samples : 0.0;
 
     const auto &st = result.statistics;
-    write_histogram(h5, "histograms/normal_velocity", st.normal_velocity, "m/s", "the normal impact velocity");
+    write_histogram(
+      h5, "histograms/normal_velocity", st.normal_velocity, "m/s", "the normal impact velocity");
     write_histogram(h5, "histograms/angle", st.angle, "deg", "the incidence angle");
-    write_histogram(h5, "histograms/normal_velocity_angle_below_10", st.normal_velocity_angle_below_10, "m/s",
+    write_histogram(h5,
+                    "histograms/normal_velocity_angle_below_10",
+                    st.normal_velocity_angle_below_10,
+                    "m/s",
                     "the normal velocity of impacts at angles below 10 deg (per cent of all impacts)");
-    write_histogram(h5, "histograms/normal_velocity_angle_above_60", st.normal_velocity_angle_above_60, "m/s",
+    write_histogram(h5,
+                    "histograms/normal_velocity_angle_above_60",
+                    st.normal_velocity_angle_above_60,
+                    "m/s",
                     "the normal velocity of impacts at angles above 60 deg (per cent of all impacts)");
-    h5.write_matrix("coverage/map", st.coverage_map, st.map_ny, st.map_nx, "1",
+    h5.write_matrix("coverage/map",
+                    st.coverage_map,
+                    st.map_ny,
+                    st.map_nx,
+                    "1",
                     "covered share of each tile of the sample (rows along y, columns along x)");
-    h5.write("coverage/tile_size", std::vector<double>{st.map_dx, st.map_dy}, "m", "tile edges along x and y");
+    h5.write("coverage/tile_size",
+             std::vector<double>{st.map_dx, st.map_dy},
+             "m",
+             "tile edges along x and y");
     h5.write("coverage/rate", std::vector<double>{st.coverage_rate}, "1", "covered share of the sample area");
     const auto &c = result.counts;
     h5.write("events/counts",
-             std::vector<std::int64_t>{static_cast<std::int64_t>(c.pair), static_cast<std::int64_t>(c.wall),
-                                       static_cast<std::int64_t>(c.top), static_cast<std::int64_t>(c.bot),
+             std::vector<std::int64_t>{static_cast<std::int64_t>(c.pair),
+                                       static_cast<std::int64_t>(c.wall),
+                                       static_cast<std::int64_t>(c.top),
+                                       static_cast<std::int64_t>(c.bot),
                                        static_cast<std::int64_t>(c.cell)},
-             "1", "events over the whole run: shot-shot, wall, sample (top), sonotrode (bot), cell crossings");
+             "1",
+             "events over the whole run: shot-shot, wall, sample (top), sonotrode (bot), cell crossings");
     std::vector<std::int64_t> contacts;
     for (auto n : result.balance.contacts)
       contacts.push_back(static_cast<std::int64_t>(n));
-    h5.write("balance/contacts", contacts, "1", "contacts after the warm-up per surface: shot, wall, top, bot");
+    h5.write("balance/contacts",
+             contacts,
+             "1",
+             "contacts after the warm-up per surface: shot, wall, top, bot");
     h5.write("balance/energy_change",
-             std::vector<double>(result.balance.energy_change.begin(), result.balance.energy_change.end()), "J",
+             std::vector<double>(result.balance.energy_change.begin(), result.balance.energy_change.end()),
+             "J",
              "kinetic energy given to the shot after the warm-up per surface: shot, wall, top, bot");
     h5.write("balance/impulse_z",
-             std::vector<double>(result.balance.impulse_z.begin(), result.balance.impulse_z.end()), "N s",
+             std::vector<double>(result.balance.impulse_z.begin(), result.balance.impulse_z.end()),
+             "N s",
              "vertical impulse given to the shot after the warm-up per surface: shot, wall, top, bot");
     h5.set_attribute("chamber_length_m", prm.length);
     h5.set_attribute("chamber_width_m", prm.width);
@@ -519,35 +628,42 @@ namespace usp::coupling
     folder.write_text("summary.json", j.str() + "\n");
 
     char line[256];
-    std::snprintf(line, sizeof line,
-                  "chamber: %zu sample impacts (%.1f /s), mean Vz %.3f m/s, coverage %.3f, %llu events in %.2f s "
-                  "(%.3g events/s), impulse/weight %.4f",
-                  result.impacts.size(), st.impact_rate, st.mean_normal_velocity, st.coverage_rate,
-                  static_cast<unsigned long long>(c.events()), wall, result.events_per_second,
-                  result.impulse_balance);
+    std::snprintf(
+      line,
+      sizeof line,
+      "chamber: %zu sample impacts (%.1f /s), mean Vz %.3f m/s, coverage %.3f, %llu events in %.2f s "
+      "(%.3g events/s), impulse/weight %.4f",
+      result.impacts.size(),
+      st.impact_rate,
+      st.mean_normal_velocity,
+      st.coverage_rate,
+      static_cast<unsigned long long>(c.events()),
+      wall,
+      result.events_per_second,
+      result.impulse_balance);
     folder.log(line);
 
     if (ctx.test_output)
-    {
-      // Sorted, fixed precision, no timings: compared by numdiff.
-      std::map<std::string, double> out{{"coverage_rate", st.coverage_rate},
-                                        {"events", static_cast<double>(c.events())},
-                                        {"impulse_balance", result.impulse_balance},
-                                        {"mean_angle_deg", st.mean_angle_deg},
-                                        {"mean_normal_velocity_m_s", st.mean_normal_velocity},
-                                        {"pair_collisions", static_cast<double>(c.pair)},
-                                        {"power_dissipated_W", result.power_dissipated_W},
-                                        {"power_in_W", result.power_in_W},
-                                        {"sample_impacts", static_cast<double>(st.sample_impacts)},
-                                        {"share_angle_above_60_deg", st.share_angle_above_60},
-                                        {"share_angle_below_10_deg", st.share_angle_below_10},
-                                        {"share_normal_velocity_above_4_m_s", st.share_above_4},
-                                        {"share_normal_velocity_below_1_m_s", st.share_below_1},
-                                        {"sonotrode_collisions", static_cast<double>(c.bot)}};
-      for (const auto &[k, v] : out)
-        std::printf("%s %.6g\n", k.c_str(), v);
-      std::fflush(stdout);
-    }
+      {
+        // Sorted, fixed precision, no timings: compared by numdiff.
+        std::map<std::string, double> out{{"coverage_rate", st.coverage_rate},
+                                          {"events", static_cast<double>(c.events())},
+                                          {"impulse_balance", result.impulse_balance},
+                                          {"mean_angle_deg", st.mean_angle_deg},
+                                          {"mean_normal_velocity_m_s", st.mean_normal_velocity},
+                                          {"pair_collisions", static_cast<double>(c.pair)},
+                                          {"power_dissipated_W", result.power_dissipated_W},
+                                          {"power_in_W", result.power_in_W},
+                                          {"sample_impacts", static_cast<double>(st.sample_impacts)},
+                                          {"share_angle_above_60_deg", st.share_angle_above_60},
+                                          {"share_angle_below_10_deg", st.share_angle_below_10},
+                                          {"share_normal_velocity_above_4_m_s", st.share_above_4},
+                                          {"share_normal_velocity_below_1_m_s", st.share_below_1},
+                                          {"sonotrode_collisions", static_cast<double>(c.bot)}};
+        for (const auto &[k, v] : out)
+          std::printf("%s %.6g\n", k.c_str(), v);
+        std::fflush(stdout);
+      }
     if (make_plots)
       plot(folder);
     return result;
@@ -591,17 +707,17 @@ end
   usp::Subcommand chamber_subcommand()
   {
     usp::Subcommand s;
-    s.name = "chamber";
+    s.name    = "chamber";
     s.summary = "event-driven simulation of the shot in the peening chamber: impacts on the sample";
     s.description =
       "Simulates the shot as hard spheres under gravity in the chamber, thrown by the vibrating sonotrode "
       "against the sample (model.md section 2, docs/theory_chamber.md). Writes impacts.h5 (every sample "
       "impact, histograms, coverage map, balances), summary.json and PNG plots.";
-    s.default_scene = default_scene;
+    s.default_scene  = default_scene;
     s.default_output = "chamber-output";
-    s.declare = [](dealii::ParameterHandler &prm) { declare_chamber_parameters(prm); };
-    s.check = [](dealii::ParameterHandler &prm) { parse_chamber_parameters(prm); };
-    s.run = [](usp::RunContext &ctx) {
+    s.declare        = [](dealii::ParameterHandler &prm) { declare_chamber_parameters(prm); };
+    s.check          = [](dealii::ParameterHandler &prm) { parse_chamber_parameters(prm); };
+    s.run            = [](usp::RunContext &ctx) {
       const dynamics::ChamberParameters p = parse_chamber_parameters(ctx.prm);
       run_chamber_stage(p, ctx);
       return 0;

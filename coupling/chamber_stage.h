@@ -28,13 +28,14 @@ namespace usp::coupling
     dynamics::ImpactStatistics statistics;
     dynamics::EventCounts counts;
     dynamics::SurfaceBalance balance;
-    double wall_seconds = 0;
-    double events_per_second = 0;       // events (collisions + cell crossings) per wall second
-    double impulse_balance = 0;         // time-averaged vertical impulse of all surfaces / weight
-    double power_in_W = 0;              // from the sonotrode
-    double power_dissipated_W = 0;      // in shot-shot, wall and sample contacts
+    double wall_seconds             = 0;
+    double events_per_second        = 0; // events (collisions + cell crossings) per wall second
+    double impulse_balance          = 0; // time-averaged vertical impulse of all surfaces / weight
+    double power_in_W               = 0; // from the sonotrode
+    double power_dissipated_W       = 0; // in shot-shot, wall and sample contacts
     double energy_ledger_residual_J = 0; // round-off check of the bookkeeping
-    double rotational_energy_share = 0;  // spin / total kinetic energy, mean over the flushes after the warm-up
+    double rotational_energy_share =
+      0; // spin / total kinetic energy, mean over the flushes after the warm-up
   };
 
   /// Runs the chamber and writes ctx.folder/impacts.h5, summary.json and

@@ -99,13 +99,13 @@ namespace usp::coupling
     struct PipelineParameters
     {
       std::string impacts_file;
-      double tolerance          = 0.03;
-      int initial_nodes         = 5;
-      int maximum_nodes         = 24;
-      int bootstrap_samples     = 200;
-      bool discretisation_check = true;
-      bool make_plots           = true;
-      bool two_way              = false;
+      double tolerance               = 0.03;
+      int initial_nodes              = 5;
+      int maximum_nodes              = 24;
+      int bootstrap_samples          = 200;
+      bool discretisation_check      = true;
+      bool make_plots                = true;
+      bool two_way                   = false;
       bool resolution_from_tolerance = false;
       double map_cell_size           = 5e-3;
       int minimum_impacts_per_cell   = 30;
@@ -148,43 +148,48 @@ namespace usp::coupling
       prm.declare_entry("Discretisation check",
                         "true",
                         Patterns::Bool(),
-                        "Run the mean-velocity impact once more with the mesh refined once, and report the "
-                        "change of the peak residual stress as the impact model's discretisation error.");
-      prm.declare_entry("Impact resolution",
-                        "fixed",
-                        Patterns::Selection("fixed|from tolerance"),
-                        "fixed: the impact mesh of the Impact section. from tolerance: the pipeline picks the "
-                        "coarsest 'Cells per contact radius' (3, 4, 6, 8, 12, 16, 24, 32) whose peak residual "
-                        "stress at the mean velocity changes by less than Tolerance/3 against the next finer "
-                        "one, and reports that change as the discretisation error (Discretisation check is "
-                        "then implied).");
-      prm.declare_entry("Restitution of the sample",
-                        "study power law",
-                        Patterns::Selection("study power law|from impact model"),
-                        "study power law: the chamber uses its Restitution section for the sample (C_TOP0, "
-                        "V_TOP0). from impact model: after the nodes are computed, the chamber runs once more "
-                        "with the impact model's restitution versus velocity for the sample (a table over the "
-                        "nodes), and the run reports how the impacts and the averaged profile change.");
+                        "Run the mean-velocity impact once more with 1.5 times the cells per contact radius and "
+                        "report the change of the peak residual stress, extrapolated (Richardson, order 2), as "
+                        "the impact model's discretisation error.");
+      prm.declare_entry(
+        "Impact resolution",
+        "fixed",
+        Patterns::Selection("fixed|from tolerance"),
+        "fixed: the impact mesh of the Impact section. from tolerance: the pipeline picks the "
+        "coarsest 'Cells per contact radius' (3, 4, 6, 8, 12, 16, 24, 32) whose peak residual "
+        "stress at the mean velocity changes by less than Tolerance/3 against the next finer "
+        "one, and reports that change as the discretisation error (Discretisation check is "
+        "then implied).");
+      prm.declare_entry(
+        "Restitution of the sample",
+        "study power law",
+        Patterns::Selection("study power law|from impact model"),
+        "study power law: the chamber uses its Restitution section for the sample (C_TOP0, "
+        "V_TOP0). from impact model: after the nodes are computed, the chamber runs once more "
+        "with the impact model's restitution versus velocity for the sample (a table over the "
+        "nodes), and the run reports how the impacts and the averaged profile change.");
       prm.declare_entry("Make plots",
                         "true",
                         Patterns::Bool(),
                         "Draw the PNG plots with /usr/bin/python3 (matplotlib, h5py).");
       prm.enter_subsection("Maps");
-      prm.declare_entry("Cell size",
-                        "5e-3",
-                        Patterns::Double(0, 1),
-                        "Edge of the cells of the sample maps (impact density, normal velocity, coverage, residual "
-                        "stress per cell), m; rounded so that whole cells tile the sample. 0: no maps.");
+      prm.declare_entry(
+        "Cell size",
+        "5e-3",
+        Patterns::Double(0, 1),
+        "Edge of the cells of the sample maps (impact density, normal velocity, coverage, residual "
+        "stress per cell), m; rounded so that whole cells tile the sample. 0: no maps.");
       prm.declare_entry("Minimum impacts per cell",
                         "30",
                         Patterns::Integer(1, 1000000),
                         "Cells with fewer impacts are flagged (and a warning printed): their statistics are "
                         "dominated by sampling noise. Integer >= 1.");
-      prm.declare_entry("Target coverage",
-                        "0.98",
-                        Patterns::Double(0.01, 0.9999),
-                        "Coverage whose peening time is mapped (Avrami law, so 1 is never reached), fraction in "
-                        "[0.01, 0.9999].");
+      prm.declare_entry(
+        "Target coverage",
+        "0.98",
+        Patterns::Double(0.01, 0.9999),
+        "Coverage whose peening time is mapped (Avrami law, so 1 is never reached), fraction in "
+        "[0.01, 0.9999].");
       prm.leave_subsection();
       prm.leave_subsection();
       prm.enter_subsection("Chamber");
@@ -206,14 +211,14 @@ namespace usp::coupling
     {
       AllParameters a;
       prm.enter_subsection("Pipeline");
-      a.pipeline.impacts_file         = prm.get("Impacts file");
-      a.pipeline.tolerance            = prm.get_double("Tolerance");
-      a.pipeline.initial_nodes        = prm.get_integer("Initial nodes");
-      a.pipeline.maximum_nodes        = prm.get_integer("Maximum nodes");
-      a.pipeline.bootstrap_samples    = prm.get_integer("Bootstrap samples");
-      a.pipeline.discretisation_check = prm.get_bool("Discretisation check");
-      a.pipeline.make_plots           = prm.get_bool("Make plots");
-      a.pipeline.two_way              = prm.get("Restitution of the sample") == "from impact model";
+      a.pipeline.impacts_file              = prm.get("Impacts file");
+      a.pipeline.tolerance                 = prm.get_double("Tolerance");
+      a.pipeline.initial_nodes             = prm.get_integer("Initial nodes");
+      a.pipeline.maximum_nodes             = prm.get_integer("Maximum nodes");
+      a.pipeline.bootstrap_samples         = prm.get_integer("Bootstrap samples");
+      a.pipeline.discretisation_check      = prm.get_bool("Discretisation check");
+      a.pipeline.make_plots                = prm.get_bool("Make plots");
+      a.pipeline.two_way                   = prm.get("Restitution of the sample") == "from impact model";
       a.pipeline.resolution_from_tolerance = prm.get("Impact resolution") == "from tolerance";
       prm.enter_subsection("Maps");
       a.pipeline.map_cell_size            = prm.get_double("Cell size");
@@ -513,22 +518,23 @@ namespace usp::coupling
     // The sample impacts of an impacts.h5 written by `usp chamber`.
     ImpactRecord read_impact_record(const std::string &path)
     {
-      H5Reader     r(path);
+      H5Reader r(path);
       ImpactRecord rec;
-      for (const auto &[name, target] : std::vector<std::pair<std::string, std::vector<double> *>>{
-             {"impacts/normal_velocity", &rec.normal_velocity},
-             {"impacts/x", &rec.x},
-             {"impacts/y", &rec.y},
-             {"impacts/angle", &rec.angle_deg}})
+      for (const auto &[name, target] :
+           std::vector<std::pair<std::string, std::vector<double> *>>{{"impacts/normal_velocity",
+                                                                       &rec.normal_velocity},
+                                                                      {"impacts/x", &rec.x},
+                                                                      {"impacts/y", &rec.y},
+                                                                      {"impacts/angle", &rec.angle_deg}})
         {
           if (!r.has(name))
-            throw InputError("'" + path + "' has no dataset '" + name + "': not an impacts.h5 of usp chamber " +
-                             "(or of another version)");
+            throw InputError("'" + path + "' has no dataset '" + name +
+                             "': not an impacts.h5 of usp chamber " + "(or of another version)");
           *target = r.read(name);
           if (target->size() != rec.normal_velocity.size())
             throw InputError("'" + path + "': dataset '" + name + "' has " + std::to_string(target->size()) +
-                             " entries, impacts/normal_velocity " + std::to_string(rec.normal_velocity.size()) +
-                             " (truncated file?)");
+                             " entries, impacts/normal_velocity " +
+                             std::to_string(rec.normal_velocity.size()) + " (truncated file?)");
         }
       return rec;
     }
@@ -557,21 +563,22 @@ namespace usp::coupling
     // Runs the chamber on rank 0 into FOLDER/SUBDIR (or, on --restart,
     // reuses a finished one there) and returns its sample impacts with a
     // positive normal velocity, on every rank.
-    ImpactRecord chamber_record(const dynamics::ChamberParameters &chamber, RunContext &ctx,
-                                const std::string &subdir)
+    ImpactRecord
+      chamber_record(const dynamics::ChamberParameters &chamber, RunContext &ctx, const std::string &subdir)
     {
       ImpactRecord rec;
       if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
         {
           const std::string restart = ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/" + subdir;
-          if (!restart.empty() && file_exists(restart + "/impacts.h5") && file_exists(restart + "/summary.json"))
+          if (!restart.empty() && file_exists(restart + "/impacts.h5") &&
+              file_exists(restart + "/summary.json"))
             {
               ctx.folder.log("chamber: reusing " + restart + "/impacts.h5 (restart)");
               rec = read_impact_record(restart + "/impacts.h5");
             }
           else
             {
-              RunFolder  chamber_folder(ctx.folder.path(subdir), ctx.folder.quiet());
+              RunFolder chamber_folder(ctx.folder.path(subdir), ctx.folder.quiet());
               RunContext sub{chamber_folder, ctx.prm};
               sub.seed       = ctx.seed;
               sub.provenance = ctx.provenance;
@@ -599,7 +606,7 @@ namespace usp::coupling
 
       // 1. The impact distribution.
       ImpactRecord record;
-      std::string  impacts_source;
+      std::string impacts_source;
       if (!pp.impacts_file.empty())
         {
           if (rank == 0)
@@ -643,25 +650,26 @@ namespace usp::coupling
       // peak residual stress changes by less than a third of the tolerance
       // (the discretisation's share of the budget); the coarser of the last
       // pair is used and the change is its error estimate.
-      double discretisation_error = std::numeric_limits<double>::quiet_NaN();
+      double discretisation_error   = std::numeric_limits<double>::quiet_NaN();
       std::string resolution_choice = "fixed by Impact/Mesh";
-      int calibration_runs = 0;
+      int calibration_runs          = 0;
       if (pp.resolution_from_tolerance)
         {
           const std::vector<int> ladder = {3, 4, 6, 8, 12, 16, 24, 32};
-          auto peak_at = [&](int cells) {
-            ImpactParameters q          = ip;
+          auto peak_at                  = [&](int cells) {
+            ImpactParameters q         = ip;
             q.cells_per_contact_radius = cells;
             ++calibration_runs;
-            return runner.run({mean_v}, "resolution " + std::to_string(cells) + " cells per contact radius", &q)
+            return runner
+              .run({mean_v}, "resolution " + std::to_string(cells) + " cells per contact radius", &q)
               .front()
               .peak_residual_stress_Pa;
           };
-          std::size_t i      = 0;
-          double      coarse = peak_at(ladder[0]);
+          std::size_t i = 0;
+          double coarse = peak_at(ladder[0]);
           for (; i + 1 < ladder.size(); ++i)
             {
-              const double fine = peak_at(ladder[i + 1]);
+              const double fine    = peak_at(ladder[i + 1]);
               discretisation_error = fine != 0 ? std::abs(coarse - fine) / std::abs(fine) : 0.0;
               if (discretisation_error <= pp.tolerance / 3)
                 break;
@@ -669,7 +677,7 @@ namespace usp::coupling
             }
           if (i + 1 == ladder.size())
             {
-              i = ladder.size() - 1; // the finest rung, error from the last pair
+              i                 = ladder.size() - 1; // the finest rung, error from the last pair
               resolution_choice = "finest rung of the ladder (tolerance/3 not reached)";
             }
           else
@@ -677,10 +685,14 @@ namespace usp::coupling
                                 " against " + std::to_string(ladder[i + 1]) + ")";
           ip.cells_per_contact_radius = ladder[i];
           char text[200];
-          std::snprintf(text, sizeof(text),
-                        "pipeline: impact mesh with %d cells per contact radius, discretisation error %.2f %% "
-                        "(target %.2f %%)",
-                        ip.cells_per_contact_radius, 100 * discretisation_error, 100 * pp.tolerance / 3);
+          std::snprintf(
+            text,
+            sizeof(text),
+            "pipeline: impact mesh with %d cells per contact radius, discretisation error %.2f %% "
+            "(target %.2f %%)",
+            ip.cells_per_contact_radius,
+            100 * discretisation_error,
+            100 * pp.tolerance / 3);
           folder.log(text);
         }
       std::vector<double> node_v;
@@ -845,14 +857,15 @@ namespace usp::coupling
               table_v.push_back(node_v[k]);
               table_c.push_back(std::min(1.0, node_r[k].restitution));
             }
-          dynamics::ChamberParameters coupled = all.chamber;
+          dynamics::ChamberParameters coupled        = all.chamber;
           coupled.restitution[dynamics::top_surface] = dynamics::RestitutionLaw::table(table_v, table_c);
           folder.log("pipeline: two-way coupling, the chamber again with the sample's restitution from the "
                      "impact model");
           coupled_velocities = chamber_record(coupled, ctx, "chamber_coupled").normal_velocity;
           if (coupled_velocities.empty())
             throw SolverError("the chamber with the impact model's restitution recorded no sample impact");
-          const double v_max_coupled = *std::max_element(coupled_velocities.begin(), coupled_velocities.end());
+          const double v_max_coupled =
+            *std::max_element(coupled_velocities.begin(), coupled_velocities.end());
           if (v_max_coupled > node_v.back() * 1.02)
             insert_nodes({v_max_coupled}, runner.run({v_max_coupled}, "two-way coupling node"));
         }
@@ -872,14 +885,14 @@ namespace usp::coupling
                                 avg_print = combine(weights, pavg), avg_peeq = combine(weights, ppeeq);
       const ProfileMetrics m_avg = profile_metrics(depth, avg_rr);
       std::vector<double> coupled_rr;
-      ProfileMetrics      m_coupled;
-      double              coupled_mean_v = 0;
+      ProfileMetrics m_coupled;
+      double coupled_mean_v = 0;
       if (pp.two_way)
         {
-          coupled_rr = combine(node_weights(node_v, coupled_velocities), prr);
-          m_coupled  = profile_metrics(depth, coupled_rr);
-          coupled_mean_v =
-            std::accumulate(coupled_velocities.begin(), coupled_velocities.end(), 0.0) / coupled_velocities.size();
+          coupled_rr     = combine(node_weights(node_v, coupled_velocities), prr);
+          m_coupled      = profile_metrics(depth, coupled_rr);
+          coupled_mean_v = std::accumulate(coupled_velocities.begin(), coupled_velocities.end(), 0.0) /
+                           coupled_velocities.size();
         }
 
       std::vector<double> band_low(depth.size(), 0.0), band_high(depth.size(), 0.0);
@@ -922,15 +935,23 @@ namespace usp::coupling
           for (const auto &r : node_r)
             table.print_diameter.push_back(r.print_diameter_m);
           const double duration = all.chamber.end_time - all.chamber.warm_up_time;
-          maps = compute_sample_maps(record, all.chamber.length, all.chamber.width, duration, pp.map_cell_size, table,
-                                     pp.minimum_impacts_per_cell, pp.target_coverage,
-                                     std::min(pp.bootstrap_samples, 50), ctx.seed);
-          const int flagged = std::accumulate(maps.too_few.begin(), maps.too_few.end(), 0);
+          maps                  = compute_sample_maps(record,
+                                     all.chamber.length,
+                                     all.chamber.width,
+                                     duration,
+                                     pp.map_cell_size,
+                                     table,
+                                     pp.minimum_impacts_per_cell,
+                                     pp.target_coverage,
+                                     std::min(pp.bootstrap_samples, 50),
+                                     ctx.seed);
+          const int flagged     = std::accumulate(maps.too_few.begin(), maps.too_few.end(), 0);
           if (flagged > 0)
-            folder.log("warning: " + std::to_string(flagged) + " of " + std::to_string(maps.too_few.size()) +
-                       " map cells hold fewer than " + std::to_string(pp.minimum_impacts_per_cell) +
-                       " impacts: their statistics are noise-dominated (a larger Pipeline/Maps/Cell size or a "
-                       "longer run)");
+            folder.log(
+              "warning: " + std::to_string(flagged) + " of " + std::to_string(maps.too_few.size()) +
+              " map cells hold fewer than " + std::to_string(pp.minimum_impacts_per_cell) +
+              " impacts: their statistics are noise-dominated (a larger Pipeline/Maps/Cell size or a "
+              "longer run)");
         }
 
       // 4. The nominal single-velocity models (computed, not interpolated).
@@ -940,22 +961,29 @@ namespace usp::coupling
 
       if (pp.discretisation_check && !pp.resolution_from_tolerance)
         {
-          ImpactParameters finer = ip;
-          finer.refinement_level += 1;
-          const auto fine = runner.run({mean_v}, "discretisation check (mesh refined once)", &finer);
+          // 1.5 times the cells per contact radius (a full refinement would
+          // quadruple the unknowns); Richardson with the assumed order 2 turns
+          // the change into the coarse mesh's error: e = d / (1 - (c/f)^2).
+          ImpactParameters finer         = ip;
+          finer.cells_per_contact_radius = static_cast<int>(std::lround(1.5 * ip.cells_per_contact_radius));
+          const auto fine = runner.run({mean_v},
+                                       "discretisation check (" + std::to_string(finer.cells_per_contact_radius) +
+                                         " cells per contact radius)",
+                                       &finer);
           const ProfileMetrics m_fine = profile_metrics(depth, fine[0].sigma_rr_centre_Pa);
+          const double ratio = static_cast<double>(ip.cells_per_contact_radius) / finer.cells_per_contact_radius;
           if (m_fine.peak_stress_Pa != 0)
-            discretisation_error =
-              std::abs(m_mean.peak_stress_Pa - m_fine.peak_stress_Pa) / std::abs(m_fine.peak_stress_Pa);
+            discretisation_error = std::abs(m_mean.peak_stress_Pa - m_fine.peak_stress_Pa) /
+                                   std::abs(m_fine.peak_stress_Pa) / (1 - ratio * ratio);
         }
       const double estimated_error = interpolation_error + sampling_error +
                                      (std::isnan(discretisation_error) ? 0.0 : discretisation_error);
       auto relative_difference = [](double a, double b) { return b != 0 ? (a - b) / std::abs(b) : 0.0; };
 
       // 5. Records.
-      const double wall           = folder.elapsed_seconds();
-      const int    runs_computed  = runner.total_computed();
-      const int    runs_reused    = runner.total_reused();
+      const double wall       = folder.elapsed_seconds();
+      const int runs_computed = runner.total_computed();
+      const int runs_reused   = runner.total_reused();
       if (rank == 0)
         {
           H5Writer h5(folder.path("pipeline.h5"));
@@ -1028,36 +1056,73 @@ namespace usp::coupling
                    "residual sigma_rr of one impact at the rms normal velocity");
           if (pp.two_way)
             {
-              h5.write("two_way/restitution_table_velocity", table_v, "m/s",
+              h5.write("two_way/restitution_table_velocity",
+                       table_v,
+                       "m/s",
                        "velocities of the sample's restitution table given to the chamber");
               h5.write("two_way/restitution_table_value", table_c, "1", "restitution at those velocities");
-              h5.write("two_way/normal_velocity", coupled_velocities, "m/s",
+              h5.write("two_way/normal_velocity",
+                       coupled_velocities,
+                       "m/s",
                        "sample impacts of the chamber run with the impact model's restitution");
-              h5.write("two_way/sigma_rr_centre", coupled_rr, "Pa",
+              h5.write("two_way/sigma_rr_centre",
+                       coupled_rr,
+                       "Pa",
                        "averaged residual sigma_rr over the two-way coupled impacts");
             }
           if (with_maps)
             {
               const std::size_t ny = maps.ny, nx = maps.nx;
-              h5.write("maps/cell_size", std::vector<double>{maps.dx, maps.dy}, "m",
-                       "cell edges along x and y; maps are ny rows (y) of nx cells (x), cell (0,0) at x = y = 0");
+              h5.write(
+                "maps/cell_size",
+                std::vector<double>{maps.dx, maps.dy},
+                "m",
+                "cell edges along x and y; maps are ny rows (y) of nx cells (x), cell (0,0) at x = y = 0");
               h5.write_matrix("maps/impacts", maps.impacts, ny, nx, "1", "impacts per cell");
-              h5.write_matrix("maps/impact_density", maps.density, ny, nx, "1/(m^2 s)",
-                              "impacts per unit area and time");
-              h5.write_matrix("maps/mean_normal_velocity", maps.mean_velocity, ny, nx, "m/s",
+              h5.write_matrix(
+                "maps/impact_density", maps.density, ny, nx, "1/(m^2 s)", "impacts per unit area and time");
+              h5.write_matrix("maps/mean_normal_velocity",
+                              maps.mean_velocity,
+                              ny,
+                              nx,
+                              "m/s",
                               "mean normal impact velocity (NaN: no impact)");
-              h5.write_matrix("maps/mean_normal_velocity_error", maps.mean_velocity_error, ny, nx, "m/s",
+              h5.write_matrix("maps/mean_normal_velocity_error",
+                              maps.mean_velocity_error,
+                              ny,
+                              nx,
+                              "m/s",
                               "standard error of the mean normal velocity");
               h5.write_matrix("maps/mean_angle", maps.mean_angle, ny, nx, "deg", "mean incidence angle");
-              h5.write_matrix("maps/coverage", maps.coverage, ny, nx, "1",
+              h5.write_matrix("maps/coverage",
+                              maps.coverage,
+                              ny,
+                              nx,
+                              "1",
                               "coverage after the record's duration (Avrami, impact-model print diameters)");
-              h5.write_matrix("maps/time_to_target_coverage", maps.time_to_coverage, ny, nx, "s",
+              h5.write_matrix("maps/time_to_target_coverage",
+                              maps.time_to_coverage,
+                              ny,
+                              nx,
+                              "s",
                               "peening time to the target coverage");
-              h5.write_matrix("maps/peak_residual_stress", maps.peak_stress, ny, nx, "Pa",
+              h5.write_matrix("maps/peak_residual_stress",
+                              maps.peak_stress,
+                              ny,
+                              nx,
+                              "Pa",
                               "peak of the cell's impact-averaged residual sigma_rr (compressive negative)");
-              h5.write_matrix("maps/peak_residual_stress_error", maps.peak_stress_error, ny, nx, "Pa",
+              h5.write_matrix("maps/peak_residual_stress_error",
+                              maps.peak_stress_error,
+                              ny,
+                              nx,
+                              "Pa",
                               "bootstrap standard deviation of the cell's peak");
-              h5.write_matrix("maps/compressive_depth", maps.compressive_depth, ny, nx, "m",
+              h5.write_matrix("maps/compressive_depth",
+                              maps.compressive_depth,
+                              ny,
+                              nx,
+                              "m",
                               "depth of the compressive layer of the cell's averaged profile");
               std::vector<double> flat, too_few;
               for (std::size_t c = 0; c < maps.profiles.size(); ++c)
@@ -1065,7 +1130,11 @@ namespace usp::coupling
                   flat.insert(flat.end(), maps.profiles[c].begin(), maps.profiles[c].end());
                   too_few.push_back(maps.too_few[c]);
                 }
-              h5.write_matrix("maps/sigma_rr_centre", flat, maps.profiles.size(), depth.size(), "Pa",
+              h5.write_matrix("maps/sigma_rr_centre",
+                              flat,
+                              maps.profiles.size(),
+                              depth.size(),
+                              "Pa",
                               "impact-averaged residual sigma_rr per cell (rows: cell iy * nx + ix)");
               h5.write("maps/too_few_impacts", too_few, "1", "1 where the cell holds fewer than the minimum");
               h5.set_attribute("target_coverage", maps.target_coverage);
@@ -1122,7 +1191,8 @@ namespace usp::coupling
           if (with_maps)
             {
               const std::vector<double> all_cells(maps.impacts.size(), 1.0);
-              const auto add_h = [&](const std::string &name, const std::vector<double> &map,
+              const auto add_h = [&](const std::string &name,
+                                     const std::vector<double> &map,
                                      const std::vector<double> &mask) {
                 const Heterogeneity h = heterogeneity(map, mask);
                 s.add("map_" + name + "_max", h.max)
@@ -1230,10 +1300,20 @@ namespace usp::coupling
       "over an Al 2024-T351 sample.";
     s.default_output = "pipeline-output";
     s.default_scene  = R"(# The default pipeline: the study's 5 g chamber (45 shot of 3 mm 100Cr6,
-# 85 x 36 x 45 mm, 50 um at 20 kHz, 30 s) over an Al 2024-T351 sample.
+# 85 x 36 x 45 mm, 50 um at 20 kHz, 30 s) over an Al 2024-T351 sample
+# (Johnson-Cook). Chosen to finish in a few minutes on 2 cores: 8 cells per
+# contact radius (4.4 % low on the peak stress against 16, see
+# docs/performance.md; the discretisation check reports it), a 5 %
+# interpolation tolerance, at most 16 impact runs at velocity nodes.
 set Random seed = 1
 subsection Pipeline
-  set Tolerance = 0.03
+  set Tolerance     = 0.05
+  set Maximum nodes = 16
+end
+subsection Impact
+  subsection Mesh
+    set Cells per contact radius = 8
+  end
 end
 )";
     s.declare        = declare;

@@ -13,7 +13,8 @@ namespace usp::coupling
 {
   namespace
   {
-    std::vector<double> combine(const std::vector<double> &w, const std::vector<std::vector<double>> &profiles)
+    std::vector<double> combine(const std::vector<double> &w,
+                                const std::vector<std::vector<double>> &profiles)
     {
       std::vector<double> out(profiles.front().size(), 0.0);
       for (std::size_t k = 0; k < w.size(); ++k)
@@ -32,9 +33,16 @@ namespace usp::coupling
     }
   } // namespace
 
-  SampleMaps compute_sample_maps(const ImpactRecord &record, double length, double width, double duration,
-                                 double cell_size, const NodeTable &nodes, int minimum_impacts,
-                                 double target_coverage, int bootstrap_samples, std::uint64_t seed)
+  SampleMaps compute_sample_maps(const ImpactRecord &record,
+                                 double length,
+                                 double width,
+                                 double duration,
+                                 double cell_size,
+                                 const NodeTable &nodes,
+                                 int minimum_impacts,
+                                 double target_coverage,
+                                 int bootstrap_samples,
+                                 std::uint64_t seed)
   {
     SampleMaps m;
     m.target_coverage = target_coverage;
@@ -54,8 +62,16 @@ namespace usp::coupling
 
     const double nan  = std::numeric_limits<double>::quiet_NaN();
     const double area = m.dx * m.dy;
-    for (auto *map : {&m.impacts, &m.density, &m.mean_velocity, &m.mean_velocity_error, &m.mean_angle, &m.coverage,
-                      &m.time_to_coverage, &m.peak_stress, &m.peak_stress_error, &m.compressive_depth})
+    for (auto *map : {&m.impacts,
+                      &m.density,
+                      &m.mean_velocity,
+                      &m.mean_velocity_error,
+                      &m.mean_angle,
+                      &m.coverage,
+                      &m.time_to_coverage,
+                      &m.peak_stress,
+                      &m.peak_stress_error,
+                      &m.compressive_depth})
       map->assign(cells, nan);
     m.profiles.assign(cells, std::vector<double>(nodes.depth.size(), 0.0));
     m.too_few.assign(cells, 0);
@@ -71,7 +87,8 @@ namespace usp::coupling
         double printed  = 0; // sum of print areas
         for (const auto i : ids)
           {
-            const double a = 0.5 * interpolate(nodes.velocity, nodes.print_diameter, record.normal_velocity[i]);
+            const double a =
+              0.5 * interpolate(nodes.velocity, nodes.print_diameter, record.normal_velocity[i]);
             printed += M_PI * a * a;
           }
         m.coverage[c]         = 1 - std::exp(-printed / area);
@@ -80,14 +97,14 @@ namespace usp::coupling
         if (ids.empty())
           continue;
         std::vector<double> v;
-        double              angle = 0;
+        double angle = 0;
         for (const auto i : ids)
           {
             v.push_back(record.normal_velocity[i]);
             angle += record.angle_deg[i] / n;
           }
         const double mean = std::accumulate(v.begin(), v.end(), 0.0) / n;
-        double       var  = 0;
+        double var        = 0;
         for (const double x : v)
           var += (x - mean) * (x - mean);
         var /= std::max(1.0, n - 1);
@@ -101,7 +118,7 @@ namespace usp::coupling
         if (bootstrap_samples > 1 && ids.size() > 1)
           {
             std::uniform_int_distribution<std::size_t> pick(0, v.size() - 1);
-            std::vector<double>                         resampled(v.size()), peaks;
+            std::vector<double> resampled(v.size()), peaks;
             for (int b = 0; b < bootstrap_samples; ++b)
               {
                 for (auto &x : resampled)
@@ -111,7 +128,7 @@ namespace usp::coupling
                     .peak_stress_Pa);
               }
             const double mp = std::accumulate(peaks.begin(), peaks.end(), 0.0) / peaks.size();
-            double       s  = 0;
+            double s        = 0;
             for (const double p : peaks)
               s += (p - mp) * (p - mp);
             m.peak_stress_error[c] = std::sqrt(s / (peaks.size() - 1));
@@ -129,11 +146,11 @@ namespace usp::coupling
         v.push_back(map[c]);
     if (v.empty())
       return h;
-    h.max              = *std::max_element(v.begin(), v.end());
-    h.min              = *std::min_element(v.begin(), v.end());
-    h.max_over_min     = h.min != 0 ? h.max / h.min : std::numeric_limits<double>::infinity();
-    const double mean  = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
-    double       var   = 0;
+    h.max             = *std::max_element(v.begin(), v.end());
+    h.min             = *std::min_element(v.begin(), v.end());
+    h.max_over_min    = h.min != 0 ? h.max / h.min : std::numeric_limits<double>::infinity();
+    const double mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+    double var        = 0;
     for (const double x : v)
       var += (x - mean) * (x - mean);
     var /= std::max<std::size_t>(1, v.size() - 1);

@@ -29,21 +29,24 @@ namespace usp::coupling
     std::vector<double> normal_velocity; // m/s, > 0
     std::vector<double> x, y;            // m, impact point on the sample
     std::vector<double> angle_deg;       // incidence, 0 = normal
-    std::size_t size() const { return normal_velocity.size(); }
+    std::size_t size() const
+    {
+      return normal_velocity.size();
+    }
   };
 
   struct NodeTable
   {
-    std::vector<double>              velocity;       // increasing, m/s
-    std::vector<std::vector<double>> sigma;          // residual profile per node, Pa
-    std::vector<double>              print_diameter; // m
-    std::vector<double>              depth;          // m
+    std::vector<double> velocity;           // increasing, m/s
+    std::vector<std::vector<double>> sigma; // residual profile per node, Pa
+    std::vector<double> print_diameter;     // m
+    std::vector<double> depth;              // m
   };
 
   struct SampleMaps
   {
     std::size_t nx = 0, ny = 0; // cells along x and y; arrays are row-major, ny rows of nx
-    double      dx = 0, dy = 0; // cell edges, m
+    double dx = 0, dy = 0;      // cell edges, m
     std::vector<double> impacts, density, mean_velocity, mean_velocity_error, mean_angle, coverage,
       time_to_coverage, peak_stress, peak_stress_error, compressive_depth;
     std::vector<std::vector<double>> profiles; // per cell
@@ -53,9 +56,16 @@ namespace usp::coupling
 
   /// Maps over the sample [0, length] x [0, width] (m) for impacts recorded
   /// over `duration` (s), cells of about `cell_size` (m).
-  SampleMaps compute_sample_maps(const ImpactRecord &record, double length, double width, double duration,
-                                 double cell_size, const NodeTable &nodes, int minimum_impacts,
-                                 double target_coverage, int bootstrap_samples, std::uint64_t seed);
+  SampleMaps compute_sample_maps(const ImpactRecord &record,
+                                 double length,
+                                 double width,
+                                 double duration,
+                                 double cell_size,
+                                 const NodeTable &nodes,
+                                 int minimum_impacts,
+                                 double target_coverage,
+                                 int bootstrap_samples,
+                                 std::uint64_t seed);
 
   /// max/min and coefficient of variation of a map over the cells that hold
   /// at least one impact.

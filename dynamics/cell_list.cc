@@ -6,23 +6,27 @@
 
 namespace usp::dynamics
 {
-  void CellList::setup(const std::array<double, 3> &box, const std::array<bool, 3> &periodic, double min_width,
-                       double target_width, std::size_t n_particles)
+  void CellList::setup(const std::array<double, 3> &box,
+                       const std::array<bool, 3> &periodic,
+                       double min_width,
+                       double target_width,
+                       std::size_t n_particles)
   {
     for (int k = 0; k < 3; ++k)
-    {
-      const int n_max = std::max(1, static_cast<int>(std::floor(box[k] / min_width)));
-      int nk = std::max(1, static_cast<int>(std::floor(box[k] / std::max(target_width, min_width))));
-      nk = std::min(nk, n_max);
-      if (periodic[k] && nk < 3)
       {
-        if (n_max < 3)
-          throw std::invalid_argument("cell list: a periodic axis must be at least 3 shot diameters long");
-        nk = 3;
+        const int n_max = std::max(1, static_cast<int>(std::floor(box[k] / min_width)));
+        int nk = std::max(1, static_cast<int>(std::floor(box[k] / std::max(target_width, min_width))));
+        nk     = std::min(nk, n_max);
+        if (periodic[k] && nk < 3)
+          {
+            if (n_max < 3)
+              throw std::invalid_argument(
+                "cell list: a periodic axis must be at least 3 shot diameters long");
+            nk = 3;
+          }
+        dims[k]   = nk;
+        widths[k] = box[k] / nk;
       }
-      dims[k] = nk;
-      widths[k] = box[k] / nk;
-    }
     const std::size_t total = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
     if (total > 200000000)
       throw std::invalid_argument("cell list: more than 2e8 cells");
@@ -53,18 +57,18 @@ namespace usp::dynamics
   {
     if (count[c] == capacity)
       grow();
-    cell[p] = c;
-    slot_of[p] = count[c];
+    cell[p]                                                    = c;
+    slot_of[p]                                                 = count[c];
     slots[static_cast<std::size_t>(c) * capacity + count[c]++] = p;
   }
 
   void CellList::remove(std::uint32_t p)
   {
-    const int c = cell[p];
-    const std::size_t base = static_cast<std::size_t>(c) * capacity;
+    const int c              = cell[p];
+    const std::size_t base   = static_cast<std::size_t>(c) * capacity;
     const std::uint32_t last = slots[base + --count[c]];
     slots[base + slot_of[p]] = last;
-    slot_of[last] = slot_of[p];
-    cell[p] = -1;
+    slot_of[last]            = slot_of[p];
+    cell[p]                  = -1;
   }
 } // namespace usp::dynamics

@@ -21,27 +21,57 @@ namespace usp::dynamics
     CellList() = default;
     /// box: edge lengths; min_width: smallest cell edge; target_width: the
     /// wanted one (cells are as close to it as the box allows, never below min).
-    void setup(const std::array<double, 3> &box, const std::array<bool, 3> &periodic, double min_width,
-               double target_width, std::size_t n_particles);
+    void setup(const std::array<double, 3> &box,
+               const std::array<bool, 3> &periodic,
+               double min_width,
+               double target_width,
+               std::size_t n_particles);
 
-    int n(int axis) const { return dims[axis]; }
-    double width(int axis) const { return widths[axis]; }
-    std::size_t n_cells() const { return count.size(); }
+    int n(int axis) const
+    {
+      return dims[axis];
+    }
+    double width(int axis) const
+    {
+      return widths[axis];
+    }
+    std::size_t n_cells() const
+    {
+      return count.size();
+    }
     int coordinate(int axis, double x) const;
-    int index(int ix, int iy, int iz) const { return (iz * dims[1] + iy) * dims[0] + ix; }
+    int index(int ix, int iy, int iz) const
+    {
+      return (iz * dims[1] + iy) * dims[0] + ix;
+    }
     std::array<int, 3> coordinates(int c) const
     {
       return {{c % dims[0], (c / dims[0]) % dims[1], c / (dims[0] * dims[1])}};
     }
-    double lower(int axis, int i) const { return i * widths[axis]; }
-    double upper(int axis, int i) const { return (i + 1) * widths[axis]; }
+    double lower(int axis, int i) const
+    {
+      return i * widths[axis];
+    }
+    double upper(int axis, int i) const
+    {
+      return (i + 1) * widths[axis];
+    }
 
     void insert(std::uint32_t p, int c);
     void remove(std::uint32_t p);
-    int cell_of(std::uint32_t p) const { return cell[p]; }
+    int cell_of(std::uint32_t p) const
+    {
+      return cell[p];
+    }
     /// Members of cell c: members(c)[0 .. size(c)).
-    const std::uint32_t *members(int c) const { return slots.data() + static_cast<std::size_t>(c) * capacity; }
-    std::uint32_t size(int c) const { return count[c]; }
+    const std::uint32_t *members(int c) const
+    {
+      return slots.data() + static_cast<std::size_t>(c) * capacity;
+    }
+    std::uint32_t size(int c) const
+    {
+      return count[c];
+    }
 
   private:
     void grow();

@@ -14,7 +14,14 @@
 
 namespace usp::dynamics
 {
-  enum class EventType : std::uint8_t { pair, wall, top, bot, cell };
+  enum class EventType : std::uint8_t
+  {
+    pair,
+    wall,
+    top,
+    bot,
+    cell
+  };
 
   struct Event
   {
@@ -29,9 +36,18 @@ namespace usp::dynamics
   class EventQueue
   {
   public:
-    bool empty() const { return heap.empty(); }
-    std::size_t size() const { return heap.size(); }
-    const Event &top() const { return heap.front(); }
+    bool empty() const
+    {
+      return heap.empty();
+    }
+    std::size_t size() const
+    {
+      return heap.size();
+    }
+    const Event &top() const
+    {
+      return heap.front();
+    }
     void push(const Event &e)
     {
       heap.push_back(e);
@@ -42,7 +58,10 @@ namespace usp::dynamics
       std::pop_heap(heap.begin(), heap.end(), Later{});
       heap.pop_back();
     }
-    void clear() { heap.clear(); }
+    void clear()
+    {
+      heap.clear();
+    }
     /// Drops every entry `dead` says is stale and rebuilds the heap.
     template <class Dead>
     void compact(Dead dead)
@@ -50,10 +69,16 @@ namespace usp::dynamics
       heap.erase(std::remove_if(heap.begin(), heap.end(), dead), heap.end());
       std::make_heap(heap.begin(), heap.end(), Later{});
     }
-    const std::vector<Event> &entries() const { return heap; }
+    const std::vector<Event> &entries() const
+    {
+      return heap;
+    }
     /// Restores entries() as saved (already a heap): a restart continues
     /// with the very same calendar.
-    void assign(std::vector<Event> entries) { heap = std::move(entries); }
+    void assign(std::vector<Event> entries)
+    {
+      heap = std::move(entries);
+    }
 
   private:
     // Ties broken by owner and type so that the order of simultaneous events

@@ -32,11 +32,26 @@ namespace usp::dynamics
     /// C at normal relative speed v >= 0 (without the regularisation).
     double operator()(double v) const;
 
-    double c0() const { return c_0; }
-    double v0() const { return v_0; }
-    bool is_table() const { return !table_v.empty(); }
-    const std::vector<double> &table_speeds() const { return table_v; }
-    const std::vector<double> &table_values() const { return table_c; }
+    double c0() const
+    {
+      return c_0;
+    }
+    double v0() const
+    {
+      return v_0;
+    }
+    bool is_table() const
+    {
+      return !table_v.empty();
+    }
+    const std::vector<double> &table_speeds() const
+    {
+      return table_v;
+    }
+    const std::vector<double> &table_values() const
+    {
+      return table_c;
+    }
 
   private:
     double c_0 = 1.0;

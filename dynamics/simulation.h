@@ -41,7 +41,6 @@
 // instant.
 #include <Eigen/Core>
 #include <Eigen/Geometry> // cross products (rough spheres)
-
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -67,24 +66,30 @@ namespace usp::dynamics
   /// One impact on the sample (TOP).
   struct SampleImpact
   {
-    double time = 0;              // s
-    std::uint32_t shot = 0;       // shot id
-    double x = 0, y = 0;          // impact point on the sample, m
+    double time        = 0;                                    // s
+    std::uint32_t shot = 0;                                    // shot id
+    double x = 0, y = 0;                                       // impact point on the sample, m
     Eigen::Vector3d velocity_before = Eigen::Vector3d::Zero(); // m/s
-    Eigen::Vector3d velocity_after = Eigen::Vector3d::Zero();  // m/s
-    double normal_velocity = 0;   // Vz before, m/s (> 0)
-    double angle_deg = 0;         // incidence: 0 normal, 90 grazing
+    Eigen::Vector3d velocity_after  = Eigen::Vector3d::Zero(); // m/s
+    double normal_velocity          = 0;                       // Vz before, m/s (> 0)
+    double angle_deg                = 0;                       // incidence: 0 normal, 90 grazing
   };
 
   struct EventCounts
   {
     std::uint64_t pair = 0, wall = 0, top = 0, bot = 0, cell = 0;
-    std::uint64_t stale = 0;           // dropped invalid calendar entries
-    std::uint64_t repredicted = 0;     // owners re-predicted after their partner changed
+    std::uint64_t stale           = 0; // dropped invalid calendar entries
+    std::uint64_t repredicted     = 0; // owners re-predicted after their partner changed
     std::uint64_t sonotrode_steps = 0; // safe steps of the exact root search
-    std::uint64_t regularised = 0;     // contacts made elastic by `elastic_below`
-    std::uint64_t collisions() const { return pair + wall + top + bot; }
-    std::uint64_t events() const { return collisions() + cell; }
+    std::uint64_t regularised     = 0; // contacts made elastic by `elastic_below`
+    std::uint64_t collisions() const
+    {
+      return pair + wall + top + bot;
+    }
+    std::uint64_t events() const
+    {
+      return collisions() + cell;
+    }
   };
 
   /// Per-surface ledger over the statistics window (t >= warm-up).
@@ -103,36 +108,72 @@ namespace usp::dynamics
     explicit Simulation(const ChamberParameters &parameters);
 
     /// Replaces the state at the current time (tests, restarts).
-    void set_state(const std::vector<Eigen::Vector3d> &positions, const std::vector<Eigen::Vector3d> &velocities);
+    void set_state(const std::vector<Eigen::Vector3d> &positions,
+                   const std::vector<Eigen::Vector3d> &velocities);
 
     /// Processes events up to time t (inclusive); then time() == t.
     /// `progress(time)` is called about every `progress_events` events.
-    void run_until(double t, const std::function<void(double)> &progress = {}, std::uint64_t progress_events = 200000);
+    void run_until(double t,
+                   const std::function<void(double)> &progress = {},
+                   std::uint64_t progress_events               = 200000);
     /// Processes the next event if it is not later than `limit`; false otherwise.
     bool step(double limit);
 
     /// The time the state is observed at: the last event, or the end of run_until.
-    double time() const { return observed; }
-    std::size_t size() const { return particles.size(); }
+    double time() const
+    {
+      return observed;
+    }
+    std::size_t size() const
+    {
+      return particles.size();
+    }
     Eigen::Vector3d position(std::size_t i) const;
     Eigen::Vector3d velocity(std::size_t i) const;
-    double kinetic_energy() const;   // translation and rotation
+    double kinetic_energy() const; // translation and rotation
     double rotational_energy() const;
     Eigen::Vector3d angular_velocity(std::size_t i) const;
     double potential_energy() const; // m g z, z of the centre
     /// E(now) - E(0) - (sum of the energy changes at all contacts): round-off only.
     double energy_ledger_residual() const;
 
-    const ChamberParameters &parameters() const { return prm; }
-    const EventCounts &counts() const { return count; }
-    const SurfaceBalance &balance() const { return ledger; }
-    const std::vector<SampleImpact> &impacts() const { return sample_impacts; }
-    void clear_impacts() { sample_impacts.clear(); }
-    void set_record_impacts(bool on) { record_impacts = on; }
-    std::size_t calendar_size() const { return queue.size(); }
-    const CellList &cells() const { return grid; }
+    const ChamberParameters &parameters() const
+    {
+      return prm;
+    }
+    const EventCounts &counts() const
+    {
+      return count;
+    }
+    const SurfaceBalance &balance() const
+    {
+      return ledger;
+    }
+    const std::vector<SampleImpact> &impacts() const
+    {
+      return sample_impacts;
+    }
+    void clear_impacts()
+    {
+      sample_impacts.clear();
+    }
+    void set_record_impacts(bool on)
+    {
+      record_impacts = on;
+    }
+    std::size_t calendar_size() const
+    {
+      return queue.size();
+    }
+    const CellList &cells() const
+    {
+      return grid;
+    }
     /// Cell of shot i (its cell-list index).
-    int cell_of_shot(std::size_t i) const { return grid.cell_of(slot_of_shot[i]); }
+    int cell_of_shot(std::size_t i) const
+    {
+      return grid.cell_of(slot_of_shot[i]);
+    }
 
     /// Largest overlap 1 - |r_a - r_b| / D over all touching pairs (0: none).
     double max_overlap() const;
@@ -187,9 +228,9 @@ namespace usp::dynamics
     std::vector<Particle> particles;
     CellList grid;
     EventQueue queue;
-    double now = 0;      // time of the last event: predictions start here
-    double observed = 0; // >= now: position()/velocity() are evaluated here
-    std::vector<std::uint32_t> shot_id;  // internal index -> shot id
+    double now      = 0;                     // time of the last event: predictions start here
+    double observed = 0;                     // >= now: position()/velocity() are evaluated here
+    std::vector<std::uint32_t> shot_id;      // internal index -> shot id
     std::vector<std::uint32_t> slot_of_shot; // shot id -> internal index
     std::uint64_t events_at_reorder = 0;
     void reorder();
@@ -202,7 +243,10 @@ namespace usp::dynamics
 
   /// Uniform double in [0, 1) from 53 random bits: the same on every
   /// standard library (std::uniform_real_distribution is not).
-  inline double uniform01(std::mt19937_64 &rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+  inline double uniform01(std::mt19937_64 &rng)
+  {
+    return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  }
   /// Standard normal variate (Box-Muller on uniform01), portable likewise.
   double standard_normal(std::mt19937_64 &rng);
 } // namespace usp::dynamics

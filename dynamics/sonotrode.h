@@ -40,13 +40,16 @@ namespace usp::dynamics
   struct SonotrodeMotion
   {
     double amplitude = 0; // m
-    double omega = 0;     // rad/s
-    double phase = 0;     // rad
+    double omega     = 0; // rad/s
+    double phase     = 0; // rad
 
     double position(double t) const;
     double velocity(double t) const;
     /// Bound of |G''|: g + A w^2.
-    double gap_acceleration_bound(double g) const { return g + amplitude * omega * omega; }
+    double gap_acceleration_bound(double g) const
+    {
+      return g + amplitude * omega * omega;
+    }
   };
 
   inline constexpr double no_event = std::numeric_limits<double>::infinity();
@@ -57,8 +60,14 @@ namespace usp::dynamics
 
   /// Earliest approaching contact time in [t0, t_max] of the exact plate, or
   /// no_event. `steps` (if given) is incremented by the number of safe steps.
-  double next_contact_exact(const SonotrodeMotion &plate, double t0, double z0, double v0, double radius,
-                            double g, double t_max, long *steps = nullptr);
+  double next_contact_exact(const SonotrodeMotion &plate,
+                            double t0,
+                            double z0,
+                            double v0,
+                            double radius,
+                            double g,
+                            double t_max,
+                            long *steps = nullptr);
 
   /// Earliest time in [t0, t_max] at which the centre comes down to z = R.
   double next_contact_fixed_plane(double t0, double z0, double v0, double radius, double g, double t_max);

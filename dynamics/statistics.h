@@ -37,24 +37,25 @@ namespace usp::dynamics
 
   /// Histogram of `values` in bins of `width` from 0 to the largest value
   /// (at least up to `min_top`), as percentages of `total` (0: values.size()).
-  Histogram make_histogram(const std::vector<double> &values, double width, double min_top, std::size_t total = 0);
+  Histogram
+    make_histogram(const std::vector<double> &values, double width, double min_top, std::size_t total = 0);
 
   struct ImpactStatistics
   {
     std::uint64_t sample_impacts = 0;
-    double duration = 0;               // s, the statistics window
-    double impact_rate = 0;            // 1/s
-    double mean_normal_velocity = 0;   // m/s
-    double max_normal_velocity = 0;    // m/s
-    double share_above_4 = 0;          // fractions in [0, 1]
-    double share_below_1 = 0;
-    double share_angle_below_10 = 0;
-    double share_angle_above_60 = 0;
-    double mean_angle_deg = 0;
-    double coverage_rate = 0;          // fraction of the sample area
-    double mean_print_diameter = 0;    // m
-    Histogram normal_velocity;         // 0.13 m/s bins
-    Histogram angle;                   // 2 deg bins, 0-90
+    double duration              = 0; // s, the statistics window
+    double impact_rate           = 0; // 1/s
+    double mean_normal_velocity  = 0; // m/s
+    double max_normal_velocity   = 0; // m/s
+    double share_above_4         = 0; // fractions in [0, 1]
+    double share_below_1         = 0;
+    double share_angle_below_10  = 0;
+    double share_angle_above_60  = 0;
+    double mean_angle_deg        = 0;
+    double coverage_rate         = 0;         // fraction of the sample area
+    double mean_print_diameter   = 0;         // m
+    Histogram normal_velocity;                // 0.13 m/s bins
+    Histogram angle;                          // 2 deg bins, 0-90
     Histogram normal_velocity_angle_below_10; // percentages of ALL impacts
     Histogram normal_velocity_angle_above_60;
     // Coverage map: share of covered pixels per tile of about 1 mm.

@@ -50,18 +50,34 @@ end
       {"rebound_velocity_m_s", "m/s", "rebound velocity of the shot", &ImpactResult::rebound_velocity_m_s},
       {"peak_force_N", "N", "peak contact force", &ImpactResult::peak_force_N},
       {"contact_time_s", "s", "contact duration", &ImpactResult::contact_time_s},
-      {"max_penetration_m", "m", "largest shot displacement into the surface", &ImpactResult::max_penetration_m},
+      {"max_penetration_m",
+       "m",
+       "largest shot displacement into the surface",
+       &ImpactResult::max_penetration_m},
       {"print_diameter_m", "m", "2 x contact radius at peak force", &ImpactResult::print_diameter_m},
       {"print_depth_m", "m", "residual depth of the print at its centre", &ImpactResult::print_depth_m},
-      {"peak_residual_stress_Pa", "Pa", "most compressive residual sigma_rr on the axis (negative)",
+      {"peak_residual_stress_Pa",
+       "Pa",
+       "most compressive residual sigma_rr on the axis (negative)",
        &ImpactResult::peak_residual_stress_Pa},
       {"depth_of_peak_m", "m", "depth of the peak residual stress", &ImpactResult::depth_of_peak_m},
-      {"compressive_depth_m", "m", "depth where residual sigma_rr on the axis turns tensile",
+      {"compressive_depth_m",
+       "m",
+       "depth where residual sigma_rr on the axis turns tensile",
        &ImpactResult::compressive_depth_m},
-      {"kinetic_energy_in_J", "J", "kinetic energy of the shot before impact", &ImpactResult::kinetic_energy_in_J},
-      {"kinetic_energy_out_J", "J", "kinetic energy of the shot after rebound", &ImpactResult::kinetic_energy_out_J},
+      {"kinetic_energy_in_J",
+       "J",
+       "kinetic energy of the shot before impact",
+       &ImpactResult::kinetic_energy_in_J},
+      {"kinetic_energy_out_J",
+       "J",
+       "kinetic energy of the shot after rebound",
+       &ImpactResult::kinetic_energy_out_J},
       {"plastic_work_J", "J", "plastic work in the target", &ImpactResult::plastic_work_J},
-      {"elastic_energy_J", "J", "elastic energy stored in the residual state", &ImpactResult::elastic_energy_J},
+      {"elastic_energy_J",
+       "J",
+       "elastic energy stored in the residual state",
+       &ImpactResult::elastic_energy_J},
       {"max_peeq", "1", "largest equivalent plastic strain", &ImpactResult::max_peeq},
       {"wall_time_s", "s", "wall time of the impact simulation", &ImpactResult::wall_time_s},
     };
@@ -82,7 +98,9 @@ end
       return c;
     }
 
-    void write_hdf5(const std::string &path, const ImpactParameters &p, const std::vector<ImpactResult> &rs,
+    void write_hdf5(const std::string &path,
+                    const ImpactParameters &p,
+                    const std::vector<ImpactResult> &rs,
                     const Provenance &prov)
     {
       H5Writer h5(path);
@@ -95,20 +113,39 @@ end
         h5.write(std::string("scalars/") + s.name, column(rs, s.member), s.units, s.description);
       const std::size_t n = rs.size(), np = rs.front().depth_m.size();
       h5.write("profiles/depth_m", rs.front().depth_m, "m", "depth below the original surface");
-      h5.write_matrix("profiles/sigma_rr_centre_Pa", matrix(rs, &ImpactResult::sigma_rr_centre_Pa), n, np, "Pa",
+      h5.write_matrix("profiles/sigma_rr_centre_Pa",
+                      matrix(rs, &ImpactResult::sigma_rr_centre_Pa),
+                      n,
+                      np,
+                      "Pa",
                       "residual sigma_rr (= sigma_tt) on the axis; row per velocity");
-      h5.write_matrix("profiles/sigma_zz_centre_Pa", matrix(rs, &ImpactResult::sigma_zz_centre_Pa), n, np, "Pa",
+      h5.write_matrix("profiles/sigma_zz_centre_Pa",
+                      matrix(rs, &ImpactResult::sigma_zz_centre_Pa),
+                      n,
+                      np,
+                      "Pa",
                       "residual sigma_zz on the axis; row per velocity");
-      h5.write_matrix("profiles/sigma_rr_print_average_Pa", matrix(rs, &ImpactResult::sigma_rr_print_average_Pa), n,
-                      np, "Pa", "residual sigma_rr averaged over the print disc; row per velocity");
-      h5.write_matrix("profiles/peeq_centre", matrix(rs, &ImpactResult::peeq_centre), n, np, "1",
+      h5.write_matrix("profiles/sigma_rr_print_average_Pa",
+                      matrix(rs, &ImpactResult::sigma_rr_print_average_Pa),
+                      n,
+                      np,
+                      "Pa",
+                      "residual sigma_rr averaged over the print disc; row per velocity");
+      h5.write_matrix("profiles/peeq_centre",
+                      matrix(rs, &ImpactResult::peeq_centre),
+                      n,
+                      np,
+                      "1",
                       "equivalent plastic strain on the axis; row per velocity");
       for (std::size_t i = 0; i < n; ++i)
         {
           const std::string g = "history/" + std::to_string(i) + "/";
           h5.write(g + "time_s", rs[i].history_time_s, "s", "time since first contact");
           h5.write(g + "force_N", rs[i].history_force_N, "N", "contact force");
-          h5.write(g + "penetration_m", rs[i].history_penetration_m, "m", "shot displacement into the surface");
+          h5.write(g + "penetration_m",
+                   rs[i].history_penetration_m,
+                   "m",
+                   "shot displacement into the surface");
         }
       h5.close();
     }
@@ -144,13 +181,13 @@ end
 
     int run(RunContext &ctx)
     {
-      const ImpactParameters p = parse_impact_parameters(ctx.prm);
+      const ImpactParameters p       = parse_impact_parameters(ctx.prm);
       std::vector<double> velocities = p.velocities_m_s;
       if (velocities.empty())
         velocities.push_back(p.impact_velocity_m_s);
       const bool sweep = velocities.size() > 1 || !p.velocities_m_s.empty();
-      ctx.folder.log("target " + p.target.name + " (" + to_string(p.target.law) + "), shot " + fixed(p.diameter_m) +
-                     " m, " + (p.rigid ? "rigid" : "elastic (combined E*)"));
+      ctx.folder.log("target " + p.target.name + " (" + to_string(p.target.law) + "), shot " +
+                     fixed(p.diameter_m) + " m, " + (p.rigid ? "rigid" : "elastic (combined E*)"));
       std::vector<ImpactResult> results;
       for (std::size_t i = 0; i < velocities.size(); ++i)
         {
@@ -173,9 +210,9 @@ end
       table << "# impact_velocity_m_s restitution print_diameter_m peak_residual_stress_Pa depth_of_peak_m "
                "compressive_depth_m\n";
       for (const auto &r : results)
-        table << fixed(r.impact_velocity_m_s) << ' ' << fixed(r.restitution) << ' ' << fixed(r.print_diameter_m)
-              << ' ' << fixed(r.peak_residual_stress_Pa) << ' ' << fixed(r.depth_of_peak_m) << ' '
-              << fixed(r.compressive_depth_m) << '\n';
+        table << fixed(r.impact_velocity_m_s) << ' ' << fixed(r.restitution) << ' '
+              << fixed(r.print_diameter_m) << ' ' << fixed(r.peak_residual_stress_Pa) << ' '
+              << fixed(r.depth_of_peak_m) << ' ' << fixed(r.compressive_depth_m) << '\n';
       ctx.folder.write_text("sweep.txt", table.str());
       if (sweep)
         {
@@ -186,8 +223,9 @@ end
 
       if (p.make_plots)
         {
-          const std::string cmd = std::string("/usr/bin/python3 ") + USP_SOURCE_DIR + "/scripts/plot_impact.py '" +
-                                  ctx.folder.dir() + "' > '" + ctx.folder.path("plot.log") + "' 2>&1";
+          const std::string cmd = std::string("/usr/bin/python3 ") + USP_SOURCE_DIR +
+                                  "/scripts/plot_impact.py '" + ctx.folder.dir() + "' > '" +
+                                  ctx.folder.path("plot.log") + "' 2>&1";
           const int rc = std::system(cmd.c_str());
           if (rc != 0)
             ctx.folder.log("warning: plots not made (" + cmd + " returned " + std::to_string(rc) +
@@ -216,18 +254,19 @@ end
   Subcommand impact_subcommand()
   {
     Subcommand s;
-    s.name = "impact";
+    s.name    = "impact";
     s.summary = "one shot on the sample: residual stress, print and rebound (deal.II, axisymmetric)";
     s.description =
       "Simulates a normal impact of a spherical shot on an elastoplastic target (axisymmetric J2 plasticity, "
-      "frictionless unilateral contact, the shot's motion through loading and rebound) and writes the residual "
+      "frictionless unilateral contact, the shot's motion through loading and rebound) and writes the "
+      "residual "
       "stress profiles, the print, the restitution and the contact history: impact.h5, summary.json, "
       "impact.vtu, sweep.txt and PNG plots. 'Velocities' runs a sweep. See docs/theory_impact.md.";
-    s.default_scene = default_scene;
+    s.default_scene  = default_scene;
     s.default_output = "impact-output";
-    s.declare = [](dealii::ParameterHandler &prm) { declare_impact_parameters(prm); };
-    s.check = [](dealii::ParameterHandler &prm) { parse_impact_parameters(prm); };
-    s.run = run;
+    s.declare        = [](dealii::ParameterHandler &prm) { declare_impact_parameters(prm); };
+    s.check          = [](dealii::ParameterHandler &prm) { parse_impact_parameters(prm); };
+    s.run            = run;
     return s;
   }
 } // namespace usp::impact_fe

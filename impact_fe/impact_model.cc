@@ -171,18 +171,20 @@ namespace usp::impact_fe
     void extract_profiles(ImpactResult &res, double print_radius, const std::string &vtu_file);
   };
 
-  AxisymmetricImpact::AxisymmetricImpact(const ImpactParameters &p_, double v, std::function<void(const std::string &)> lg)
-    : p(p_)
-    , v0(v)
-    , log(std::move(lg))
-    , material(p_.target)
-    , R(p_.shot_radius())
-    , mass(p_.shot_mass())
-    , a_est(estimated_contact_radius(p_, v))
-    , t_est(estimated_contact_time(p_, v))
-    , fe(FE_Q<2>(p_.fe_degree), 2)
-    , dof_handler(triangulation)
-    , quadrature(p_.fe_degree + 1)
+  AxisymmetricImpact::AxisymmetricImpact(const ImpactParameters &p_,
+                                         double v,
+                                         std::function<void(const std::string &)> lg)
+      : p(p_)
+      , v0(v)
+      , log(std::move(lg))
+      , material(p_.target)
+      , R(p_.shot_radius())
+      , mass(p_.shot_mass())
+      , a_est(estimated_contact_radius(p_, v))
+      , t_est(estimated_contact_time(p_, v))
+      , fe(FE_Q<2>(p_.fe_degree), 2)
+      , dof_handler(triangulation)
+      , quadrature(p_.fe_degree + 1)
   {
     if (!log)
       log = [](const std::string &) {};
@@ -193,17 +195,17 @@ namespace usp::impact_fe
     // A tensor grid: uniform cells over the fine zone (where the contact and
     // the plastic zone are), geometrically growing cells out to the far
     // boundaries. The profile must lie inside the target.
-    target_radius = p.target_size * a_est;
-    target_depth = std::max(p.target_size * a_est, 1.5 * p.profile_depth_m);
-    const double h = a_est / p.cells_per_contact_radius;
-    const int nr = std::max(1, int(std::lround(p.fine_zone_radius * a_est / h)));
-    const double fine_depth = std::max(p.fine_zone_depth * a_est, 0.0);
-    const int nz = std::max(1, int(std::lround(fine_depth / h)));
+    target_radius                = p.target_size * a_est;
+    target_depth                 = std::max(p.target_size * a_est, 1.5 * p.profile_depth_m);
+    const double h               = a_est / p.cells_per_contact_radius;
+    const int nr                 = std::max(1, int(std::lround(p.fine_zone_radius * a_est / h)));
+    const double fine_depth      = std::max(p.fine_zone_depth * a_est, 0.0);
+    const int nz                 = std::max(1, int(std::lround(fine_depth / h)));
     const std::vector<double> hr = graded_spacing(nr * h, nr, target_radius, p.grading_ratio);
-    std::vector<double> hz = graded_spacing(nz * h, nz, target_depth, p.grading_ratio);
+    std::vector<double> hz       = graded_spacing(nz * h, nz, target_depth, p.grading_ratio);
     std::reverse(hz.begin(), hz.end()); // from the bottom up
-    GridGenerator::subdivided_hyper_rectangle(triangulation, {hr, hz}, Point<2>(0, -target_depth),
-                                              Point<2>(target_radius, 0), true);
+    GridGenerator::subdivided_hyper_rectangle(
+      triangulation, {hr, hz}, Point<2>(0, -target_depth), Point<2>(target_radius, 0), true);
     // colorize: 0 axis (r = 0), 1 far side, 2 bottom, 3 top surface
     if (p.refinement_level > 0)
       triangulation.refine_global(p.refinement_level);
@@ -220,17 +222,23 @@ namespace usp::impact_fe
     f_int.reinit(dof_handler.n_dofs());
 
     const FEValuesExtractors::Vector u(0);
-    VectorTools::interpolate_boundary_values(dof_handler, 0, Functions::ZeroFunction<2>(2), dirichlet,
+    VectorTools::interpolate_boundary_values(dof_handler,
+                                             0,
+                                             Functions::ZeroFunction<2>(2),
+                                             dirichlet,
                                              ComponentMask(std::vector<bool>{true, false}));
     VectorTools::interpolate_boundary_values(dof_handler, 2, Functions::ZeroFunction<2>(2), dirichlet);
 
     std::vector<Point<2>> support(dof_handler.n_dofs());
     DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, support);
-    const IndexSet z_dofs = DoFTools::extract_dofs(dof_handler, ComponentMask(std::vector<bool>{false, true}));
+    const IndexSet z_dofs =
+      DoFTools::extract_dofs(dof_handler, ComponentMask(std::vector<bool>{false, true}));
     for (const auto d : z_dofs)
       if (std::abs(support[d][1]) < 1e-9 * target_depth && support[d][0] < 0.9 * R)
         surface.push_back({d, support[d][0]});
-    std::sort(surface.begin(), surface.end(), [](const SurfaceNode &a, const SurfaceNode &b) { return a.r < b.r; });
+    std::sort(surface.begin(), surface.end(), [](const SurfaceNode &a, const SurfaceNode &b) {
+      return a.r < b.r;
+    });
     active.assign(surface.size(), 0);
 
     const std::size_t nq = triangulation.n_active_cells() * quadrature.size();
@@ -251,7 +259,9 @@ namespace usp::impact_fe
 
   void AxisymmetricImpact::assemble(double dt, bool matrix)
   {
-    FEValues<2> fe_values(fe, quadrature, update_values | update_gradients | update_quadrature_points | update_JxW_values);
+    FEValues<2> fe_values(fe,
+                          quadrature,
+                          update_values | update_gradients | update_quadrature_points | update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell(), nq = quadrature.size();
     FullMatrix<double> cell_matrix(n, n);
     Vector<double> cell_f(n);
@@ -266,13 +276,13 @@ namespace usp::impact_fe
         fe_values.reinit(cell);
         cell->get_dof_indices(dofs);
         cell_matrix = 0;
-        cell_f = 0;
+        cell_f      = 0;
         for (unsigned int q = 0; q < nq; ++q)
           {
             const std::size_t k = cell->active_cell_index() * nq + q;
-            const double r = fe_values.quadrature_point(q)[0];
-            const double w = 2 * M_PI * r * fe_values.JxW(q);
-            qp_weight[k] = w;
+            const double r      = fe_values.quadrature_point(q)[0];
+            const double w      = 2 * M_PI * r * fe_values.JxW(q);
+            qp_weight[k]        = w;
             Tensor2 eps;
             for (unsigned int i = 0; i < n; ++i)
               {
@@ -384,7 +394,11 @@ namespace usp::impact_fe
     return a;
   }
 
-  bool AxisymmetricImpact::solve_equilibrium(double delta, double dt, bool contact, int &iterations, bool inertia)
+  bool AxisymmetricImpact::solve_equilibrium(double delta,
+                                             double dt,
+                                             bool contact,
+                                             int &iterations,
+                                             bool inertia)
   {
     Vector<double> du(dof_handler.n_dofs()), rhs(dof_handler.n_dofs());
     int changes_seen = 0, backtracks = 0, changed_before = -1;
@@ -409,13 +423,13 @@ namespace usp::impact_fe
           }
         time_assembly += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         // Active set update from the current state.
-        int changed = 0;
+        int changed      = 0;
         double gap_error = 0;
         for (std::size_t i = 0; i < surface.size(); ++i)
           {
             const double g = gap_target(surface[i].r, delta) - solution(surface[i].dof);
             const double P = -f_int(surface[i].dof);
-            char now = contact && (active[i] ? (P > 0 || g < 0) : g < 0);
+            char now       = contact && (active[i] ? (P > 0 || g < 0) : g < 0);
             // A node that flip-flops in late iterations is kept: the
             // remaining error is one node's share of the force.
             if (now != active[i] && changes_seen > 3 * int(surface.size()))
@@ -438,9 +452,12 @@ namespace usp::impact_fe
         for (types::global_dof_index d = 0; d < dof_handler.n_dofs(); ++d)
           if (fixed.find(d) == fixed.end())
             residual += f_int(d) * f_int(d);
-        residual = std::sqrt(residual);
+        residual   = std::sqrt(residual);
         iterations = it;
-        log(format("  step newton %.0f: residual %.3e of %.3e, %.0f active set changes", it, residual, reference,
+        log(format("  step newton %.0f: residual %.3e of %.3e, %.0f active set changes",
+                   it,
+                   residual,
+                   reference,
                    changed));
         if (changed == 0 && residual < p.newton_tolerance * reference && gap_error < 1e-12 * a_est)
           return true;
@@ -455,9 +472,9 @@ namespace usp::impact_fe
             ++backtracks;
             continue;
           }
-        backtracks = 0;
+        backtracks      = 0;
         residual_before = residual;
-        changed_before = changed;
+        changed_before  = changed;
         if (!std::isfinite(residual))
           return false;
         for (types::global_dof_index d = 0; d < dof_handler.n_dofs(); ++d)
@@ -492,10 +509,10 @@ namespace usp::impact_fe
         const Tensor2 deps_p = trial[k].plastic_strain - history[k].plastic_strain;
         plastic_work += 0.5 * ((stress_history[k] + stress_trial[k]) * deps_p) * qp_weight[k];
         const Tensor2 s = deviator(stress_trial[k]);
-        max_vm = std::max(max_vm, std::sqrt(1.5) * s.norm());
-        max_peeq = std::max(max_peeq, trial[k].equivalent_plastic_strain);
+        max_vm          = std::max(max_vm, std::sqrt(1.5) * s.norm());
+        max_peeq        = std::max(max_peeq, trial[k].equivalent_plastic_strain);
       }
-    history = trial;
+    history        = trial;
     stress_history = stress_trial;
   }
 
@@ -507,14 +524,15 @@ namespace usp::impact_fe
     for (std::size_t k = 0; k < history.size(); ++k)
       {
         const Tensor2 &s = stress_history[k];
-        const double pr = trace(s) / 3.0;
-        const Tensor2 d = deviator(s);
+        const double pr  = trace(s) / 3.0;
+        const Tensor2 d  = deviator(s);
         U += 0.5 * (pr * pr / K + (d * d) / (2 * G)) * qp_weight[k];
       }
     return U;
   }
 
-  void AxisymmetricImpact::extract_profiles(ImpactResult &res, double print_radius, const std::string &vtu_file)
+  void
+    AxisymmetricImpact::extract_profiles(ImpactResult &res, double print_radius, const std::string &vtu_file)
   {
     // The quadrature-point fields, L2-projected (r-weighted) onto continuous
     // scalar elements of the same degree, are then read at any point.
@@ -537,11 +555,11 @@ namespace usp::impact_fe
         cell->get_dof_indices(dofs);
         for (unsigned int q = 0; q < nq; ++q)
           {
-            const std::size_t k = cell->active_cell_index() * nq + q;
-            const double w = fv.quadrature_point(q)[0] * fv.JxW(q);
-            const Tensor2 &s = stress_history[k];
-            const double values[n_fields] = {s[0][0], s[1][1], s[2][2], s[0][1],
-                                             history[k].equivalent_plastic_strain};
+            const std::size_t k           = cell->active_cell_index() * nq + q;
+            const double w                = fv.quadrature_point(q)[0] * fv.JxW(q);
+            const Tensor2 &s              = stress_history[k];
+            const double values[n_fields] = {
+              s[0][0], s[1][1], s[2][2], s[0][1], history[k].equivalent_plastic_strain};
             for (unsigned int i = 0; i < n; ++i)
               {
                 const double phi_i = fv.shape_value(i, q);
@@ -561,7 +579,7 @@ namespace usp::impact_fe
     // fraction of a cell, so that the cell search never straddles the boundary.
     Functions::FEFieldFunction<2> rr(dh_s, field[0]), zz(dh_s, field[1]), pe(dh_s, field[4]);
     const double nudge = 1e-8 * a_est;
-    const auto inside = [&](double r, double depth) {
+    const auto inside  = [&](double r, double depth) {
       return Point<2>(std::max(r, nudge), -std::min(std::max(depth, nudge), target_depth - nudge));
     };
     const int np = p.profile_points;
@@ -571,8 +589,8 @@ namespace usp::impact_fe
     res.peeq_centre.resize(np);
     for (int i = 0; i < np; ++i)
       {
-        res.depth_m[i] = p.profile_depth_m * i / (np - 1);
-        const Point<2> x = inside(0, res.depth_m[i]);
+        res.depth_m[i]            = p.profile_depth_m * i / (np - 1);
+        const Point<2> x          = inside(0, res.depth_m[i]);
         res.sigma_rr_centre_Pa[i] = rr.value(x);
         res.sigma_zz_centre_Pa[i] = zz.value(x);
         // the projection of a field that is zero over most of the domain
@@ -596,8 +614,10 @@ namespace usp::impact_fe
         out.attach_dof_handler(dof_handler);
         std::vector<DataComponentInterpretation::DataComponentInterpretation> vec(
           2, DataComponentInterpretation::component_is_part_of_vector);
-        out.add_data_vector(solution, std::vector<std::string>{"displacement_m", "displacement_m"},
-                            DataOut<2>::type_dof_data, vec);
+        out.add_data_vector(solution,
+                            std::vector<std::string>{"displacement_m", "displacement_m"},
+                            DataOut<2>::type_dof_data,
+                            vec);
         const char *names[n_fields] = {"sigma_rr_Pa", "sigma_zz_Pa", "sigma_tt_Pa", "sigma_rz_Pa", "peeq"};
         for (int f = 0; f < n_fields; ++f)
           out.add_data_vector(dh_s, field[f], names[f]);
@@ -615,24 +635,27 @@ namespace usp::impact_fe
     if (p.dynamic_target)
       assemble_mass_matrix();
     ImpactResult res;
-    res.impact_velocity_m_s = v0;
-    res.dofs = int(dof_handler.n_dofs());
+    res.impact_velocity_m_s        = v0;
+    res.dofs                       = int(dof_handler.n_dofs());
     res.estimated_contact_radius_m = a_est;
-    res.kinetic_energy_in_J = 0.5 * mass * v0 * v0;
-    log(format("impact %.4g m/s: %.0f cells, %.0f dofs, estimated contact radius %.4g m", v0,
-               triangulation.n_active_cells(), dof_handler.n_dofs(), a_est) +
+    res.kinetic_energy_in_J        = 0.5 * mass * v0 * v0;
+    log(format("impact %.4g m/s: %.0f cells, %.0f dofs, estimated contact radius %.4g m",
+               v0,
+               triangulation.n_active_cells(),
+               dof_handler.n_dofs(),
+               a_est) +
         format(", contact time %.4g s", t_est));
 
     const double dt_base = t_est / p.steps_per_contact_time;
     double t = 0, delta = 0, vel = v0, acc = 0, F = 0, dt = dt_base;
     double plastic_work = 0, max_vm = 0, max_peeq = 0, F_peak = 0, delta_max = 0, a_at_peak = 0;
-    double vel_prev = v0; // shot velocity at the last loaded state
-    bool separated = false;
+    double vel_prev   = v0; // shot velocity at the last loaded state
+    bool separated    = false;
     int cuts_in_a_row = 0;
     res.history_time_s.push_back(0);
     res.history_force_N.push_back(0);
     res.history_penetration_m.push_back(0);
-    Vector<double> u_saved = solution;
+    Vector<double> u_saved         = solution;
     std::vector<char> active_saved = active;
     while (!separated)
       {
@@ -640,21 +663,23 @@ namespace usp::impact_fe
           throw SolverError("impact: no separation after " + std::to_string(p.max_steps) +
                             " time steps ('Time stepping/Maximum steps')");
         // Near separation the force drops steeply in time: smaller steps.
-        const double dt_goal = (vel < 0 && F < 0.3 * F_peak) ? 0.25 * dt_base : dt_base;
-        dt = std::min(dt_goal, dt);
+        const double dt_goal   = (vel < 0 && F < 0.3 * F_peak) ? 0.25 * dt_base : dt_base;
+        dt                     = std::min(dt_goal, dt);
         const double delta_new = delta + vel * dt + 0.5 * acc * dt * dt;
-        int its = 0;
-        u_saved = solution;
-        active_saved = active;
+        int its                = 0;
+        u_saved                = solution;
+        active_saved           = active;
         if (!solve_equilibrium(delta_new, dt, true, its, p.dynamic_target))
           {
             solution = u_saved;
-            active = active_saved;
+            active   = active_saved;
             ++res.step_cuts;
             if (++cuts_in_a_row > p.max_step_cuts)
               throw SolverError(format("impact: Newton iterations failed at t = %.4g s after %.0f step cuts "
                                        "(dt = %.3g s); try 'Time stepping/Maximum step cuts' or a finer mesh",
-                                       t, double(p.max_step_cuts), dt));
+                                       t,
+                                       double(p.max_step_cuts),
+                                       dt));
             dt *= 0.5;
             log(format("  Newton failure at t = %.4g s, step cut to %.3g s", t, dt));
             continue;
@@ -662,7 +687,7 @@ namespace usp::impact_fe
         cuts_in_a_row = 0;
         res.newton_iterations += its;
         ++res.time_steps;
-        const double F_new = contact_force();
+        const double F_new   = contact_force();
         const double acc_new = -F_new / mass;
         const double vel_new = vel + 0.5 * (acc + acc_new) * dt;
         commit_step(plastic_work, max_vm, max_peeq);
@@ -678,20 +703,20 @@ namespace usp::impact_fe
           }
         if (vel > 0 && vel_new <= 0 && acc_new < 0)
           delta_max = std::max(delta_max, delta_new - vel_new * vel_new / (2 * acc_new));
-        delta_max = std::max(delta_max, delta_new);
-        const double a_now = contact_radius(delta_new);
+        delta_max                = std::max(delta_max, delta_new);
+        const double a_now       = contact_radius(delta_new);
         res.max_contact_radius_m = std::max(res.max_contact_radius_m, a_now);
         if (F_new > F_peak)
           {
-            F_peak = F_new;
+            F_peak    = F_new;
             a_at_peak = a_now;
           }
         vel_prev = vel;
         t += dt;
         delta = delta_new;
-        vel = vel_new;
-        acc = acc_new;
-        F = F_new;
+        vel   = vel_new;
+        acc   = acc_new;
+        F     = F_new;
         // growth back towards the base step after a cut
         dt = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
         log(format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
@@ -711,24 +736,26 @@ namespace usp::impact_fe
       const std::size_t nh = res.history_force_N.size();
       const double t_b = res.history_time_s[nh - 2], d_b = res.history_penetration_m[nh - 2],
                    F_b = res.history_force_N[nh - 2];
-      double tau = t - t_b;
+      double tau       = t - t_b;
       if (nh >= 3 && res.history_force_N[nh - 3] > F_b && F_b > 0)
         {
           const double d_a = res.history_penetration_m[nh - 3], F_a = res.history_force_N[nh - 3];
           const double ka = std::pow(F_a, 2.0 / 3.0), kb = std::pow(F_b, 2.0 / 3.0);
           const double d_sep = d_b - kb * (d_a - d_b) / (ka - kb);
-          const double v_b = vel_prev;
+          const double v_b   = vel_prev;
           if (v_b < 0)
             tau = std::min(std::max((d_sep - d_b) / v_b, 0.0), t - t_b);
         }
-      res.contact_time_s = t_b + tau;
+      res.contact_time_s       = t_b + tau;
       res.rebound_velocity_m_s = -(vel_prev - 0.4 * F_b / mass * tau);
     }
 
     if (p.dynamic_target)
-      log(format("  dynamic target: kinetic energy of the target at separation %.4g J (%.3g %% of the shot's), "
-                 "dropped by the quasi-static residual state",
-                 target_kinetic_energy, 100 * target_kinetic_energy / res.kinetic_energy_in_J));
+      log(
+        format("  dynamic target: kinetic energy of the target at separation %.4g J (%.3g %% of the shot's), "
+               "dropped by the quasi-static residual state",
+               target_kinetic_energy,
+               100 * target_kinetic_energy / res.kinetic_energy_in_J));
     res.target_kinetic_energy_J = target_kinetic_energy;
     // Residual state: no contact, equilibrium with the plastic strains kept.
     std::fill(active.begin(), active.end(), 0);
@@ -739,23 +766,28 @@ namespace usp::impact_fe
     commit_step(plastic_work, max_vm, max_peeq);
 
     if (res.max_contact_radius_m > 0.25 * target_radius)
-      throw InputError(format("entry 'Mesh/Target size' = %.4g: the target (radius %.4g m) is too small for the "
-                              "print (contact radius %.4g m); it must be at least 4 contact radii",
-                              p.target_size, target_radius, res.max_contact_radius_m));
+      throw InputError(
+        format("entry 'Mesh/Target size' = %.4g: the target (radius %.4g m) is too small for the "
+               "print (contact radius %.4g m); it must be at least 4 contact radii",
+               p.target_size,
+               target_radius,
+               res.max_contact_radius_m));
     if (res.max_contact_radius_m > p.fine_zone_radius * a_est)
-      log(format("  warning: the contact radius %.4g m left the fine zone (%.4g m): refine 'Mesh/Fine zone radius'",
-                 res.max_contact_radius_m, p.fine_zone_radius * a_est));
+      log(format(
+        "  warning: the contact radius %.4g m left the fine zone (%.4g m): refine 'Mesh/Fine zone radius'",
+        res.max_contact_radius_m,
+        p.fine_zone_radius * a_est));
 
-    res.peak_force_N = F_peak;
-    res.max_penetration_m = delta_max;
-    res.print_diameter_m = 2 * a_at_peak;
-    res.restitution = res.rebound_velocity_m_s / v0;
+    res.peak_force_N         = F_peak;
+    res.max_penetration_m    = delta_max;
+    res.print_diameter_m     = 2 * a_at_peak;
+    res.restitution          = res.rebound_velocity_m_s / v0;
     res.kinetic_energy_out_J = 0.5 * mass * res.rebound_velocity_m_s * res.rebound_velocity_m_s;
-    res.plastic_work_J = plastic_work;
-    res.elastic_energy_J = elastic_energy();
-    res.max_von_mises_Pa = max_vm;
-    res.max_peeq = max_peeq;
-    res.print_depth_m = -solution(surface.front().dof);
+    res.plastic_work_J       = plastic_work;
+    res.elastic_energy_J     = elastic_energy();
+    res.max_von_mises_Pa     = max_vm;
+    res.max_peeq             = max_peeq;
+    res.print_depth_m        = -solution(surface.front().dof);
 
     extract_profiles(res, std::max(a_at_peak, 1e-12), vtu_file);
     // Peak compressive sigma_rr on the axis, and the depth below it where
@@ -765,8 +797,8 @@ namespace usp::impact_fe
       if (res.sigma_rr_centre_Pa[i] < res.sigma_rr_centre_Pa[imin])
         imin = i;
     res.peak_residual_stress_Pa = res.sigma_rr_centre_Pa[imin];
-    res.depth_of_peak_m = res.depth_m[imin];
-    res.compressive_depth_m = res.depth_m.back();
+    res.depth_of_peak_m         = res.depth_m[imin];
+    res.compressive_depth_m     = res.depth_m.back();
     for (std::size_t i = imin; i + 1 < res.depth_m.size(); ++i)
       if (res.sigma_rr_centre_Pa[i] < 0 && res.sigma_rr_centre_Pa[i + 1] >= 0)
         {
@@ -774,21 +806,34 @@ namespace usp::impact_fe
           res.compressive_depth_m = res.depth_m[i] + (res.depth_m[i + 1] - res.depth_m[i]) * s0 / (s0 - s1);
           break;
         }
-    res.converged = true;
+    res.converged   = true;
     res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    log(format("  restitution %.5f, peak force %.5g N, contact time %.5g s, max penetration %.5g m", res.restitution,
-               res.peak_force_N, res.contact_time_s, res.max_penetration_m));
+    log(format("  restitution %.5f, peak force %.5g N, contact time %.5g s, max penetration %.5g m",
+               res.restitution,
+               res.peak_force_N,
+               res.contact_time_s,
+               res.max_penetration_m));
     log(format("  print diameter %.5g m, peak residual stress %.5g Pa at %.4g m, compressive depth %.4g m",
-               res.print_diameter_m, res.peak_residual_stress_Pa, res.depth_of_peak_m, res.compressive_depth_m));
-    log(format("  %.0f steps, %.0f Newton iterations, %.0f step cuts, %.3g s", res.time_steps, res.newton_iterations,
-               res.step_cuts, res.wall_time_s) +
-        format(" (assembly %.3g s, linear solves %.3g s, %.0f factorisations)", time_assembly, time_solve,
+               res.print_diameter_m,
+               res.peak_residual_stress_Pa,
+               res.depth_of_peak_m,
+               res.compressive_depth_m));
+    log(format("  %.0f steps, %.0f Newton iterations, %.0f step cuts, %.3g s",
+               res.time_steps,
+               res.newton_iterations,
+               res.step_cuts,
+               res.wall_time_s) +
+        format(" (assembly %.3g s, linear solves %.3g s, %.0f factorisations)",
+               time_assembly,
+               time_solve,
                double(factorizations)));
     return res;
   }
 
-  ImpactResult simulate_impact(const ImpactParameters &p, double impact_velocity_m_s,
-                               std::function<void(const std::string &)> log, const std::string &vtu_file)
+  ImpactResult simulate_impact(const ImpactParameters &p,
+                               double impact_velocity_m_s,
+                               std::function<void(const std::string &)> log,
+                               const std::string &vtu_file)
   {
     require(impact_velocity_m_s > 0, "Impact velocity", impact_velocity_m_s, "> 0 m/s");
     AxisymmetricImpact model(p, impact_velocity_m_s, std::move(log));

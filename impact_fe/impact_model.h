@@ -13,32 +13,33 @@ namespace usp::impact_fe
 {
   struct ImpactResult
   {
-    double impact_velocity_m_s = 0, rebound_velocity_m_s = 0, restitution = 0, peak_force_N = 0, contact_time_s = 0,
-           max_penetration_m = 0, print_diameter_m = 0, print_depth_m = 0,
+    double impact_velocity_m_s = 0, rebound_velocity_m_s = 0, restitution = 0, peak_force_N = 0,
+           contact_time_s = 0, max_penetration_m = 0, print_diameter_m = 0, print_depth_m = 0,
            peak_residual_stress_Pa = 0, // signed, compressive negative (sigma_rr on the axis)
       depth_of_peak_m = 0, compressive_depth_m = 0, kinetic_energy_in_J = 0, kinetic_energy_out_J = 0,
            plastic_work_J = 0, elastic_energy_J = 0, wall_time_s = 0;
     int time_steps = 0, newton_iterations = 0, dofs = 0;
     bool converged = false;
-    std::vector<double> depth_m;                   // profile depth grid (0 = surface)
-    std::vector<double> sigma_rr_centre_Pa;        // = sigma_tt on the axis, residual
+    std::vector<double> depth_m;            // profile depth grid (0 = surface)
+    std::vector<double> sigma_rr_centre_Pa; // = sigma_tt on the axis, residual
     std::vector<double> sigma_zz_centre_Pa;
     std::vector<double> sigma_rr_print_average_Pa; // averaged over r in [0, print radius]
     std::vector<double> peeq_centre;               // equivalent plastic strain on the axis
     std::vector<double> history_time_s, history_force_N, history_penetration_m; // contact history
 
     // Beyond the pipeline's needs: diagnostics used by the validation tests.
-    double max_contact_radius_m = 0;    // largest contact radius during the impact
-    double max_von_mises_Pa = 0;        // largest von Mises stress at any quadrature point and time
-    double max_peeq = 0;                // largest equivalent plastic strain
+    double max_contact_radius_m       = 0; // largest contact radius during the impact
+    double max_von_mises_Pa           = 0; // largest von Mises stress at any quadrature point and time
+    double max_peeq                   = 0; // largest equivalent plastic strain
     double estimated_contact_radius_m = 0; // the a priori estimate that sized the mesh
-    int step_cuts = 0;
-    double target_kinetic_energy_J = 0; // dynamic target: at separation (waves), not in the residual state
+    int step_cuts                     = 0;
+    double target_kinetic_energy_J    = 0; // dynamic target: at separation (waves), not in the residual state
   };
 
   /// Simulates one impact. LOG receives one line per event (may be empty).
   /// VTU_FILE: if not empty, the final (residual) fields are written there.
-  ImpactResult simulate_impact(const ImpactParameters &p, double impact_velocity_m_s,
+  ImpactResult simulate_impact(const ImpactParameters &p,
+                               double impact_velocity_m_s,
                                std::function<void(const std::string &)> log = {},
-                               const std::string &vtu_file = {});
+                               const std::string &vtu_file                  = {});
 } // namespace usp::impact_fe

@@ -23,26 +23,35 @@ namespace usp::impact_fe
 
   struct TargetMaterial
   {
-    std::string name = "Al2024-T351";
+    std::string name         = "Al2024-T351";
     double youngs_modulus_Pa = 73.1e9;
-    double poisson_ratio = 0.33;
-    double density_kg_m3 = 2780;
-    HardeningLaw law = HardeningLaw::johnson_cook;
+    double poisson_ratio     = 0.33;
+    double density_kg_m3     = 2780;
+    HardeningLaw law         = HardeningLaw::johnson_cook;
     // linear, Voce and the isotropic part of armstrong_frederick
-    double yield_stress_Pa = 325e6;
+    double yield_stress_Pa      = 325e6;
     double hardening_modulus_Pa = 0;
-    double voce_saturation_Pa = 0; // Q
-    double voce_rate = 0;          // b
+    double voce_saturation_Pa   = 0; // Q
+    double voce_rate            = 0; // b
     // Johnson-Cook
     double jc_A_Pa = 265e6, jc_B_Pa = 426e6, jc_n = 0.34, jc_C = 0.015, jc_reference_rate_1_s = 1.0;
     // Armstrong-Frederick kinematic part
     double kinematic_modulus_Pa = 0; // C_k
-    double dynamic_recovery = 0;     // gamma_k
+    double dynamic_recovery     = 0; // gamma_k
 
-    double shear_modulus() const { return youngs_modulus_Pa / (2 * (1 + poisson_ratio)); }
-    double bulk_modulus() const { return youngs_modulus_Pa / (3 * (1 - 2 * poisson_ratio)); }
+    double shear_modulus() const
+    {
+      return youngs_modulus_Pa / (2 * (1 + poisson_ratio));
+    }
+    double bulk_modulus() const
+    {
+      return youngs_modulus_Pa / (3 * (1 - 2 * poisson_ratio));
+    }
     /// Flow stress at zero plastic strain and quasi-static rate.
-    double initial_yield_stress() const { return law == HardeningLaw::johnson_cook ? jc_A_Pa : yield_stress_Pa; }
+    double initial_yield_stress() const
+    {
+      return law == HardeningLaw::johnson_cook ? jc_A_Pa : yield_stress_Pa;
+    }
   };
 
   /// The built-in materials (mirrored, with sources, in inputs/materials/).
@@ -52,11 +61,11 @@ namespace usp::impact_fe
   struct ImpactParameters
   {
     // Shot
-    double diameter_m = 3e-3;
-    double density_kg_m3 = 7800;
-    bool rigid = true;
+    double diameter_m             = 3e-3;
+    double density_kg_m3          = 7800;
+    bool rigid                    = true;
     double shot_youngs_modulus_Pa = 210e9;
-    double shot_poisson_ratio = 0.3;
+    double shot_poisson_ratio     = 0.3;
 
     TargetMaterial target;
 
@@ -64,29 +73,32 @@ namespace usp::impact_fe
     std::vector<double> velocities_m_s; // empty: a single impact
 
     // Mesh: lengths are multiples of the estimated maximum contact radius.
-    double target_size = 80;        // radius and depth of the target
-    double fine_zone_radius = 1.5;  // uniform cells for r < this
-    double fine_zone_depth = 3.0;   // and for depth < this
+    double target_size           = 80;  // radius and depth of the target
+    double fine_zone_radius      = 1.5; // uniform cells for r < this
+    double fine_zone_depth       = 3.0; // and for depth < this
     int cells_per_contact_radius = 12;
-    double grading_ratio = 2.0;     // growth of cell size outside the fine zone
-    int refinement_level = 0;       // global refinements of the whole mesh
-    int fe_degree = 2;
+    double grading_ratio         = 2.0; // growth of cell size outside the fine zone
+    int refinement_level         = 0;   // global refinements of the whole mesh
+    int fe_degree                = 2;
 
     // Time stepping
-    int steps_per_contact_time = 25; // dt = estimated contact time / this
-    double newton_tolerance = 1e-6;  // relative residual
-    int max_newton_iterations = 25;
-    int max_step_cuts = 8;
-    int max_steps = 20000;
-    bool dynamic_target = false;     // Newmark inertia of the target (the reference for the quasi-static default)
+    int steps_per_contact_time = 25;   // dt = estimated contact time / this
+    double newton_tolerance    = 1e-6; // relative residual
+    int max_newton_iterations  = 25;
+    int max_step_cuts          = 8;
+    int max_steps              = 20000;
+    bool dynamic_target = false; // Newmark inertia of the target (the reference for the quasi-static default)
 
     // Output
     double profile_depth_m = 1e-3;
-    int profile_points = 101;
-    bool write_vtu = true;
-    bool make_plots = true;
+    int profile_points     = 101;
+    bool write_vtu         = true;
+    bool make_plots        = true;
 
-    double shot_radius() const { return 0.5 * diameter_m; }
+    double shot_radius() const
+    {
+      return 0.5 * diameter_m;
+    }
     double shot_mass() const;
     /// 1/E* = (1 - nu_t^2)/E_t + (1 - nu_s^2)/E_s (second term 0 for a rigid shot).
     double effective_modulus() const;
@@ -105,7 +117,8 @@ namespace usp::impact_fe
   /// Upper estimate of the maximum contact radius: the larger of Hertz and a
   /// fully plastic energy balance (mean pressure 2.8 Y, a^2 = 2 R delta).
   double estimated_contact_radius(const ImpactParameters &p, double v);
-  /// Estimated contact duration: the longer of Hertz and the fully plastic loading quarter period plus Hertz unloading.
+  /// Estimated contact duration: the longer of Hertz and the fully plastic loading quarter period plus Hertz
+  /// unloading.
   double estimated_contact_time(const ImpactParameters &p, double v);
 
   /// Declares the entries in the current subsection level.

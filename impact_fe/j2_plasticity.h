@@ -61,12 +61,24 @@ namespace usp::impact_fe
     /// Stress at total strain EPS from the state OLD over a step DT; the
     /// state at the end goes to NOW; the consistent tangent to TANGENT if
     /// not null. Returns the stress.
-    Tensor2 project_to_yield_surface(const Tensor2 &eps, const PlasticState &old, double dt, PlasticState &now,
+    Tensor2 project_to_yield_surface(const Tensor2 &eps,
+                                     const PlasticState &old,
+                                     double dt,
+                                     PlasticState &now,
                                      Tensor4 *tangent) const;
 
-    Tensor4 elastic_tangent() const { return C_el; }
-    double shear_modulus() const { return G; }
-    double bulk_modulus() const { return K; }
+    Tensor4 elastic_tangent() const
+    {
+      return C_el;
+    }
+    double shear_modulus() const
+    {
+      return G;
+    }
+    double bulk_modulus() const
+    {
+      return K;
+    }
 
   private:
     TargetMaterial m;
@@ -76,6 +88,7 @@ namespace usp::impact_fe
     double jc_hardening(double p) const; // B p^n, regularised
     /// d sigma_y / d dp at p_n + dp (rate term included).
     double flow_stress_slope(double p_old, double dp, double dt) const;
-    Tensor2 return_map(const Tensor2 &eps, const PlasticState &old, double dt, PlasticState &now, double &dp) const;
+    Tensor2
+      return_map(const Tensor2 &eps, const PlasticState &old, double dt, PlasticState &now, double &dp) const;
   };
 } // namespace usp::impact_fe

@@ -10,10 +10,6 @@
 // 2. The study's reference scenes (45, 90, 181 shot, 30 s) with the exact and
 //    the fixed-plane sonotrode: wall time, events/s, and what the cheap model
 //    changes in the impact statistics.
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,6 +18,9 @@
 #include <ctime>
 #include <random>
 #include <string>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <vector>
 
 #include "dynamics/simulation.h"
@@ -33,7 +32,8 @@ namespace
 {
   struct FluidResult
   {
-    double collisions_per_s, other_events_per_s, events_per_s, peak_rss_mb, calendar_per_n, collisions_per_cpu_s;
+    double collisions_per_s, other_events_per_s, events_per_s, peak_rss_mb, calendar_per_n,
+      collisions_per_cpu_s;
   };
 
   double peak_rss_mb()
@@ -47,51 +47,51 @@ namespace
   {
     const std::size_t n = 4 * static_cast<std::size_t>(n_side) * n_side * n_side;
     ChamberParameters p;
-    p.shot_count = n;
+    p.shot_count    = n;
     p.shot_diameter = 1.0;
-    p.shot_density = 6.0 / M_PI; // unit mass
+    p.shot_density  = 6.0 / M_PI; // unit mass
     p.length = p.width = p.height = std::cbrt(n * M_PI / 6 / eta);
-    p.boundary = {{Boundary::periodic, Boundary::periodic, Boundary::periodic}};
-    p.gravity = 0;
-    p.amplitude = 0;
+    p.boundary                    = {{Boundary::periodic, Boundary::periodic, Boundary::periodic}};
+    p.gravity                     = 0;
+    p.amplitude                   = 0;
     for (auto &law : p.restitution)
       law = RestitutionLaw(1.0, 1e9);
     p.tangential_restitution = 1;
-    p.elastic_below = 0;
-    p.warm_up_time = 0;
-    p.end_time = 1e300;
-    p.initial_speed = 0; // replaced below
-    p.shot_count = 0;    // no random placement: the lattice comes in set_state
+    p.elastic_below          = 0;
+    p.warm_up_time           = 0;
+    p.end_time               = 1e300;
+    p.initial_speed          = 0; // replaced below
+    p.shot_count             = 0; // no random placement: the lattice comes in set_state
     Simulation sim(p);
     std::vector<Eigen::Vector3d> r, v;
-    const double a = p.length / n_side;
+    const double a           = p.length / n_side;
     const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
     std::mt19937_64 rng(seed);
     for (int i = 0; i < n_side; ++i)
       for (int j = 0; j < n_side; ++j)
         for (int k = 0; k < n_side; ++k)
           for (const auto &b : basis)
-          {
-            r.emplace_back(a * (i + b[0] + 0.25), a * (j + b[1] + 0.25), a * (k + b[2] + 0.25));
-            v.emplace_back(standard_normal(rng), standard_normal(rng), standard_normal(rng));
-          }
+            {
+              r.emplace_back(a * (i + b[0] + 0.25), a * (j + b[1] + 0.25), a * (k + b[2] + 0.25));
+              v.emplace_back(standard_normal(rng), standard_normal(rng), standard_normal(rng));
+            }
     sim.set_state(r, v);
     while (sim.counts().pair < 10 * n)
       sim.step(1e300);
-    const auto c0 = sim.counts();
-    const auto start = std::chrono::steady_clock::now();
+    const auto c0                = sim.counts();
+    const auto start             = std::chrono::steady_clock::now();
     const std::clock_t cpu_start = std::clock();
     while (sim.counts().pair < c0.pair + timed_collisions)
       sim.step(1e300);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-    const auto c1 = sim.counts();
+    const double cpu  = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+    const auto c1     = sim.counts();
     FluidResult res;
-    res.collisions_per_s = (c1.pair - c0.pair) / wall;
-    res.other_events_per_s = (c1.events() - c0.events() - (c1.pair - c0.pair)) / wall;
-    res.events_per_s = (c1.events() - c0.events()) / wall;
-    res.peak_rss_mb = peak_rss_mb();
-    res.calendar_per_n = static_cast<double>(sim.calendar_size()) / n;
+    res.collisions_per_s     = (c1.pair - c0.pair) / wall;
+    res.other_events_per_s   = (c1.events() - c0.events() - (c1.pair - c0.pair)) / wall;
+    res.events_per_s         = (c1.events() - c0.events()) / wall;
+    res.peak_rss_mb          = peak_rss_mb();
+    res.calendar_per_n       = static_cast<double>(sim.calendar_size()) / n;
     res.collisions_per_cpu_s = (c1.pair - c0.pair) / cpu;
     return res;
   }
@@ -105,13 +105,13 @@ namespace
       return f();
     const pid_t pid = fork();
     if (pid == 0)
-    {
-      close(fd[0]);
-      const FluidResult r = f();
-      if (write(fd[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r))
-        _exit(1);
-      _exit(0);
-    }
+      {
+        close(fd[0]);
+        const FluidResult r = f();
+        if (write(fd[1], &r, sizeof r) != static_cast<ssize_t>(sizeof r))
+          _exit(1);
+        _exit(0);
+      }
     close(fd[1]);
     FluidResult r{};
     if (read(fd[0], &r, sizeof r) != static_cast<ssize_t>(sizeof r))
@@ -121,7 +121,10 @@ namespace
     return r;
   }
 
-  double median3(double a, double b, double c) { return std::max(std::min(a, b), std::min(std::max(a, b), c)); }
+  double median3(double a, double b, double c)
+  {
+    return std::max(std::min(a, b), std::min(std::max(a, b), c));
+  }
 
   struct ChamberRun
   {
@@ -133,19 +136,19 @@ namespace
   ChamberRun chamber_run(std::size_t shot, SonotrodeModel model, double end_time)
   {
     ChamberParameters p;
-    p.shot_count = shot;
-    p.end_time = end_time;
-    p.warm_up_time = 1;
+    p.shot_count      = shot;
+    p.end_time        = end_time;
+    p.warm_up_time    = 1;
     p.sonotrode_model = model;
-    const auto start = std::chrono::steady_clock::now();
+    const auto start  = std::chrono::steady_clock::now();
     Simulation sim(p);
     sim.run_until(p.end_time);
     ChamberRun r;
-    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    r.counts = sim.counts();
-    r.events_per_s = r.counts.events() / r.wall;
+    r.wall             = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.counts           = sim.counts();
+    r.events_per_s     = r.counts.events() / r.wall;
     r.collisions_per_s = r.counts.collisions() / r.wall;
-    r.stats = compute_statistics(sim.impacts(), p);
+    r.stats            = compute_statistics(sim.impacts(), p);
     return r;
   }
 
@@ -155,11 +158,11 @@ namespace
   {
     double ca = 0, cb = 0, d = 0;
     for (std::size_t k = 0; k < std::max(a.percent.size(), b.percent.size()); ++k)
-    {
-      ca += k < a.percent.size() ? a.percent[k] : 0;
-      cb += k < b.percent.size() ? b.percent[k] : 0;
-      d = std::max(d, std::abs(ca - cb) / 100);
-    }
+      {
+        ca += k < a.percent.size() ? a.percent[k] : 0;
+        cb += k < b.percent.size() ? b.percent[k] : 0;
+        d = std::max(d, std::abs(ca - cb) / 100);
+      }
     return d;
   }
 } // namespace
@@ -168,68 +171,100 @@ int main(int argc, char **argv)
 {
   bool quick = false, fluid = true, chamber = true;
   for (int i = 1; i < argc; ++i)
-  {
-    if (!std::strcmp(argv[i], "--quick"))
-      quick = true;
-    else if (!std::strcmp(argv[i], "--no-fluid"))
-      fluid = false;
-    else if (!std::strcmp(argv[i], "--no-chamber"))
-      chamber = false;
-    else
     {
-      std::printf("usage: bench_dynamics [--quick] [--no-fluid] [--no-chamber]\n");
-      return 2;
+      if (!std::strcmp(argv[i], "--quick"))
+        quick = true;
+      else if (!std::strcmp(argv[i], "--no-fluid"))
+        fluid = false;
+      else if (!std::strcmp(argv[i], "--no-chamber"))
+        chamber = false;
+      else
+        {
+          std::printf("usage: bench_dynamics [--quick] [--no-fluid] [--no-chamber]\n");
+          return 2;
+        }
     }
-  }
   if (fluid)
-  {
-    std::printf("# elastic hard spheres, periodic box, medians of 3 runs (%s)\n",
-                quick ? "quick: 2e5 collisions" : "2e6 collisions timed");
-    std::printf("# per wall second; coll/cpu_s: per second of this process's CPU time (the machine is shared)\n");
-    std::printf("%8s %6s %14s %14s %14s %14s %10s %10s\n", "N", "eta", "collisions/s", "coll/cpu_s", "other_ev/s",
-                "events/s", "peak_MB", "queue/N");
-    const std::vector<int> sides = quick ? std::vector<int>{7, 20} : std::vector<int>{7, 14, 20, 29};
-    for (int n_side : sides)
-      for (double eta : {0.1, 0.4})
-      {
-        FluidResult r[3];
-        for (int k = 0; k < 3; ++k)
-          r[k] = in_child([&] { return fluid_run(n_side, eta, 1 + k, quick ? 200000 : 2000000); });
-        std::printf("%8d %6.2f %14.0f %14.0f %14.0f %14.0f %10.1f %10.2f\n", 4 * n_side * n_side * n_side, eta,
-                    median3(r[0].collisions_per_s, r[1].collisions_per_s, r[2].collisions_per_s),
-                    median3(r[0].collisions_per_cpu_s, r[1].collisions_per_cpu_s, r[2].collisions_per_cpu_s),
-                    median3(r[0].other_events_per_s, r[1].other_events_per_s, r[2].other_events_per_s),
-                    median3(r[0].events_per_s, r[1].events_per_s, r[2].events_per_s),
-                    median3(r[0].peak_rss_mb, r[1].peak_rss_mb, r[2].peak_rss_mb), r[0].calendar_per_n);
-        std::fflush(stdout);
-      }
-  }
-  if (chamber)
-  {
-    const double end = quick ? 5 : 30;
-    std::printf("\n# study scenes, %g s (statistics after 1 s), median wall time of 3 runs\n", end);
-    std::printf("%5s %-11s %8s %12s %12s %9s %10s %9s %8s %8s %8s %9s\n", "shot", "sonotrode", "wall_s", "events/s",
-                "collisions/s", "impacts", "rate_1/s", "mean_Vz", ">4m/s", "<1m/s", "cover", "KS_vs_ex");
-    for (std::size_t shot : {45, 90, 181})
     {
-      Histogram exact_hist;
-      for (auto model : {SonotrodeModel::exact, SonotrodeModel::fixed_plane})
-      {
-        ChamberRun r[3];
-        for (int k = 0; k < 3; ++k)
-          r[k] = chamber_run(shot, model, end);
-        const double wall = median3(r[0].wall, r[1].wall, r[2].wall);
-        const auto &s = r[0].stats;
-        if (model == SonotrodeModel::exact)
-          exact_hist = s.normal_velocity;
-        std::printf("%5zu %-11s %8.3f %12.0f %12.0f %9llu %10.1f %9.4f %8.4f %8.4f %8.4f %9.4f\n", shot,
-                    model == SonotrodeModel::exact ? "exact" : "fixed_plane", wall, r[0].counts.events() / wall,
-                    r[0].counts.collisions() / wall, static_cast<unsigned long long>(s.sample_impacts), s.impact_rate,
-                    s.mean_normal_velocity, s.share_above_4, s.share_below_1, s.coverage_rate,
-                    histogram_distance(exact_hist, s.normal_velocity));
-        std::fflush(stdout);
-      }
+      std::printf("# elastic hard spheres, periodic box, medians of 3 runs (%s)\n",
+                  quick ? "quick: 2e5 collisions" : "2e6 collisions timed");
+      std::printf(
+        "# per wall second; coll/cpu_s: per second of this process's CPU time (the machine is shared)\n");
+      std::printf("%8s %6s %14s %14s %14s %14s %10s %10s\n",
+                  "N",
+                  "eta",
+                  "collisions/s",
+                  "coll/cpu_s",
+                  "other_ev/s",
+                  "events/s",
+                  "peak_MB",
+                  "queue/N");
+      const std::vector<int> sides = quick ? std::vector<int>{7, 20} : std::vector<int>{7, 14, 20, 29};
+      for (int n_side : sides)
+        for (double eta : {0.1, 0.4})
+          {
+            FluidResult r[3];
+            for (int k = 0; k < 3; ++k)
+              r[k] = in_child([&] { return fluid_run(n_side, eta, 1 + k, quick ? 200000 : 2000000); });
+            std::printf("%8d %6.2f %14.0f %14.0f %14.0f %14.0f %10.1f %10.2f\n",
+                        4 * n_side * n_side * n_side,
+                        eta,
+                        median3(r[0].collisions_per_s, r[1].collisions_per_s, r[2].collisions_per_s),
+                        median3(r[0].collisions_per_cpu_s,
+                                r[1].collisions_per_cpu_s,
+                                r[2].collisions_per_cpu_s),
+                        median3(r[0].other_events_per_s, r[1].other_events_per_s, r[2].other_events_per_s),
+                        median3(r[0].events_per_s, r[1].events_per_s, r[2].events_per_s),
+                        median3(r[0].peak_rss_mb, r[1].peak_rss_mb, r[2].peak_rss_mb),
+                        r[0].calendar_per_n);
+            std::fflush(stdout);
+          }
     }
-  }
+  if (chamber)
+    {
+      const double end = quick ? 5 : 30;
+      std::printf("\n# study scenes, %g s (statistics after 1 s), median wall time of 3 runs\n", end);
+      std::printf("%5s %-11s %8s %12s %12s %9s %10s %9s %8s %8s %8s %9s\n",
+                  "shot",
+                  "sonotrode",
+                  "wall_s",
+                  "events/s",
+                  "collisions/s",
+                  "impacts",
+                  "rate_1/s",
+                  "mean_Vz",
+                  ">4m/s",
+                  "<1m/s",
+                  "cover",
+                  "KS_vs_ex");
+      for (std::size_t shot : {45, 90, 181})
+        {
+          Histogram exact_hist;
+          for (auto model : {SonotrodeModel::exact, SonotrodeModel::fixed_plane})
+            {
+              ChamberRun r[3];
+              for (int k = 0; k < 3; ++k)
+                r[k] = chamber_run(shot, model, end);
+              const double wall = median3(r[0].wall, r[1].wall, r[2].wall);
+              const auto &s     = r[0].stats;
+              if (model == SonotrodeModel::exact)
+                exact_hist = s.normal_velocity;
+              std::printf("%5zu %-11s %8.3f %12.0f %12.0f %9llu %10.1f %9.4f %8.4f %8.4f %8.4f %9.4f\n",
+                          shot,
+                          model == SonotrodeModel::exact ? "exact" : "fixed_plane",
+                          wall,
+                          r[0].counts.events() / wall,
+                          r[0].counts.collisions() / wall,
+                          static_cast<unsigned long long>(s.sample_impacts),
+                          s.impact_rate,
+                          s.mean_normal_velocity,
+                          s.share_above_4,
+                          s.share_below_1,
+                          s.coverage_rate,
+                          histogram_distance(exact_hist, s.normal_velocity));
+              std::fflush(stdout);
+            }
+        }
+    }
   return 0;
 }

@@ -67,8 +67,8 @@ int main(int argc, char **argv)
       if (!args.empty() && args[0] == "one")
         {
           const ImpactParameters p = make(std::vector<std::string>(args.begin() + 1, args.end()));
-          const ImpactResult r = simulate_impact(p, p.impact_velocity_m_s,
-                                                 [](const std::string &l) { std::cerr << l << '\n'; });
+          const ImpactResult r =
+            simulate_impact(p, p.impact_velocity_m_s, [](const std::string &l) { std::cerr << l << '\n'; });
           print(r);
           return 0;
         }
@@ -82,8 +82,14 @@ int main(int argc, char **argv)
         int reference; // index of the reference case
       };
       // rows 1-5: mesh (reference row 5); rows 6-8: time step (reference row 8)
-      std::vector<Case> cases = {{4, 25, 2.0, 4},  {6, 25, 2.0, 4},  {8, 25, 2.0, 4},  {12, 25, 2.0, 4},
-                                 {16, 25, 2.0, 4}, {12, 12, 2.0, 7}, {12, 25, 2.0, 7}, {12, 50, 2.0, 7},
+      std::vector<Case> cases = {{4, 25, 2.0, 4},
+                                 {6, 25, 2.0, 4},
+                                 {8, 25, 2.0, 4},
+                                 {12, 25, 2.0, 4},
+                                 {16, 25, 2.0, 4},
+                                 {12, 12, 2.0, 7},
+                                 {12, 25, 2.0, 7},
+                                 {12, 50, 2.0, 7},
                                  {12, 25, 1.5, 4}};
       if (!args.empty() && args[0] == "quick")
         cases = {{4, 50, 1.5, 2}, {6, 50, 1.5, 2}, {8, 50, 1.5, 2}};
@@ -94,24 +100,41 @@ int main(int argc, char **argv)
                                            "Time stepping/Steps per contact time=" + std::to_string(c.steps),
                                            "Mesh/Grading ratio=" + std::to_string(c.grading)});
           rs.push_back(simulate_impact(p, p.impact_velocity_m_s));
-          std::fprintf(stderr, "cells %d steps %d grading %.2f: %.2f s\n", c.cells, c.steps, c.grading,
+          std::fprintf(stderr,
+                       "cells %d steps %d grading %.2f: %.2f s\n",
+                       c.cells,
+                       c.steps,
+                       c.grading,
                        rs.back().wall_time_s);
         }
       const auto err = [](double a, double b) { return 100 * std::abs(a - b) / std::abs(b); };
-      std::printf("3 mm rigid 100Cr6 shot, 3 m/s, Al2024-T351 (Johnson-Cook); errors in %% against the reference row\n");
-      std::printf("| cells/a | steps/t_c | grading | dofs | steps | Newton | wall s | peak sigma_rr MPa | err | "
-                  "compr. depth um | err | print diam um | err | restitution | err | ref |\n"
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      std::printf("3 mm rigid 100Cr6 shot, 3 m/s, Al2024-T351 (Johnson-Cook); errors in %% against the "
+                  "reference row\n");
+      std::printf(
+        "| cells/a | steps/t_c | grading | dofs | steps | Newton | wall s | peak sigma_rr MPa | err | "
+        "compr. depth um | err | print diam um | err | restitution | err | ref |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
       for (std::size_t i = 0; i < rs.size(); ++i)
         {
           const ImpactResult &r = rs[i], &ref = rs[cases[i].reference];
-          std::printf("| %d | %d | %.1f | %d | %d | %d | %.2f | %.2f | %.2f | %.1f | %.2f | %.1f | %.2f | %.4f | %.2f | %d |\n",
-                      cases[i].cells, cases[i].steps, cases[i].grading, r.dofs, r.time_steps, r.newton_iterations,
-                      r.wall_time_s, r.peak_residual_stress_Pa / 1e6,
-                      err(r.peak_residual_stress_Pa, ref.peak_residual_stress_Pa), r.compressive_depth_m * 1e6,
-                      err(r.compressive_depth_m, ref.compressive_depth_m), r.print_diameter_m * 1e6,
-                      err(r.print_diameter_m, ref.print_diameter_m), r.restitution,
-                      err(r.restitution, ref.restitution), cases[i].reference + 1);
+          std::printf("| %d | %d | %.1f | %d | %d | %d | %.2f | %.2f | %.2f | %.1f | %.2f | %.1f | %.2f | "
+                      "%.4f | %.2f | %d |\n",
+                      cases[i].cells,
+                      cases[i].steps,
+                      cases[i].grading,
+                      r.dofs,
+                      r.time_steps,
+                      r.newton_iterations,
+                      r.wall_time_s,
+                      r.peak_residual_stress_Pa / 1e6,
+                      err(r.peak_residual_stress_Pa, ref.peak_residual_stress_Pa),
+                      r.compressive_depth_m * 1e6,
+                      err(r.compressive_depth_m, ref.compressive_depth_m),
+                      r.print_diameter_m * 1e6,
+                      err(r.print_diameter_m, ref.print_diameter_m),
+                      r.restitution,
+                      err(r.restitution, ref.restitution),
+                      cases[i].reference + 1);
         }
       // Richardson extrapolation of the peak residual stress from the mesh
       // rows 8, 12, 16 cells/a: f = f_inf + c h^q solved for q by bisection.
@@ -123,26 +146,35 @@ int main(int argc, char **argv)
           const double h1 = 1.0 / 8, h2 = 1.0 / 12, h3 = 1.0 / 16;
           double lo = 0.1, hi = 6;
           const auto g = [&](double q) {
-            return (f1 - f2) / (std::pow(h1, q) - std::pow(h2, q)) - (f2 - f3) / (std::pow(h2, q) - std::pow(h3, q));
+            return (f1 - f2) / (std::pow(h1, q) - std::pow(h2, q)) -
+                   (f2 - f3) / (std::pow(h2, q) - std::pow(h3, q));
           };
           if (g(lo) * g(hi) > 0)
             {
-              std::printf("\nRichardson (8, 12, 16 cells/a): no consistent order in (0.1, 6): the sequence %.2f, "
-                          "%.2f, %.2f MPa is not asymptotic\n",
-                          f1 / 1e6, f2 / 1e6, f3 / 1e6);
+              std::printf(
+                "\nRichardson (8, 12, 16 cells/a): no consistent order in (0.1, 6): the sequence %.2f, "
+                "%.2f, %.2f MPa is not asymptotic\n",
+                f1 / 1e6,
+                f2 / 1e6,
+                f3 / 1e6);
               return 0;
             }
           for (int it = 0; it < 100; ++it)
             {
-              const double mid = 0.5 * (lo + hi);
+              const double mid                = 0.5 * (lo + hi);
               (g(lo) * g(mid) <= 0 ? hi : lo) = mid;
             }
-          const double q = 0.5 * (lo + hi);
-          const double c = (f2 - f3) / (std::pow(h2, q) - std::pow(h3, q));
+          const double q    = 0.5 * (lo + hi);
+          const double c    = (f2 - f3) / (std::pow(h2, q) - std::pow(h3, q));
           const double finf = f3 - c * std::pow(h3, q);
-          std::printf("\nRichardson (8, 12, 16 cells/a): observed order %.2f, extrapolated peak %.2f MPa; errors "
-                      "against it: 8 cells %.2f %%, 12 cells %.2f %%, 16 cells %.2f %%\n",
-                      q, finf / 1e6, err(f1, finf), err(f2, finf), err(f3, finf));
+          std::printf(
+            "\nRichardson (8, 12, 16 cells/a): observed order %.2f, extrapolated peak %.2f MPa; errors "
+            "against it: 8 cells %.2f %%, 12 cells %.2f %%, 16 cells %.2f %%\n",
+            q,
+            finf / 1e6,
+            err(f1, finf),
+            err(f2, finf),
+            err(f3, finf));
         }
       return 0;
     }

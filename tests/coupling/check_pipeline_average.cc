@@ -61,9 +61,9 @@ TEST(PipelineOutput, CellAveragesAddBackToTheSampleAverage)
   if (!r.has("maps/impacts"))
     GTEST_SKIP() << "no maps in this run";
   std::size_t ny, nx, cells, J;
-  const auto  impacts  = r.read_matrix("maps/impacts", ny, nx);
-  const auto  profiles = r.read_matrix("maps/sigma_rr_centre", cells, J);
-  const auto  averaged = r.read("averaged/sigma_rr_centre");
+  const auto impacts  = r.read_matrix("maps/impacts", ny, nx);
+  const auto profiles = r.read_matrix("maps/sigma_rr_centre", cells, J);
+  const auto averaged = r.read("averaged/sigma_rr_centre");
   ASSERT_EQ(cells, nx * ny);
   ASSERT_EQ(J, averaged.size());
   double n = 0, scale = 0;

@@ -89,9 +89,9 @@ namespace
 
   ImpactRecord random_record(std::size_t n, double length, double width, double x_max, unsigned seed)
   {
-    std::mt19937_64                  rng(seed);
+    std::mt19937_64 rng(seed);
     std::uniform_real_distribution<> ux(0, x_max), uy(0, width), uv(1.0, 5.0), ua(0, 90);
-    ImpactRecord                     r;
+    ImpactRecord r;
     for (std::size_t i = 0; i < n; ++i)
       {
         r.x.push_back(ux(rng));
@@ -107,9 +107,9 @@ namespace
 TEST(SampleMaps, UniformRecordGivesFlatMapsWithinTheNoise)
 {
   const double L = 0.08, B = 0.04, T = 10;
-  const auto   rec   = random_record(64000, L, B, L, 1);
-  const auto   table = two_nodes();
-  const auto   m     = compute_sample_maps(rec, L, B, T, 0.01, table, 30, 0.98, 0, 1);
+  const auto rec   = random_record(64000, L, B, L, 1);
+  const auto table = two_nodes();
+  const auto m     = compute_sample_maps(rec, L, B, T, 0.01, table, 30, 0.98, 0, 1);
   ASSERT_EQ(m.nx, 8u);
   ASSERT_EQ(m.ny, 4u);
   // 2000 impacts per cell: Poisson noise 1/sqrt(2000) = 2.2 %.
@@ -126,8 +126,8 @@ TEST(SampleMaps, UniformRecordGivesFlatMapsWithinTheNoise)
 TEST(SampleMaps, AllImpactsInOneHalf)
 {
   const double L = 0.08, B = 0.04, T = 10;
-  const auto   rec = random_record(32000, L, B, L / 2, 2);
-  const auto   m   = compute_sample_maps(rec, L, B, T, 0.01, two_nodes(), 30, 0.98, 0, 1);
+  const auto rec = random_record(32000, L, B, L / 2, 2);
+  const auto m   = compute_sample_maps(rec, L, B, T, 0.01, two_nodes(), 30, 0.98, 0, 1);
   for (std::size_t iy = 0; iy < m.ny; ++iy)
     for (std::size_t ix = 0; ix < m.nx; ++ix)
       {
@@ -153,10 +153,10 @@ TEST(SampleMaps, AllImpactsInOneHalf)
 TEST(SampleMaps, CellAveragesAddBackToTheWholeSampleAverage)
 {
   const double L = 0.08, B = 0.04;
-  const auto   rec   = random_record(5000, L, B, L, 3);
-  const auto   table = two_nodes();
-  const auto   m     = compute_sample_maps(rec, L, B, 1, 0.013, table, 30, 0.98, 0, 1);
-  const auto   w     = node_weights(table.velocity, rec.normal_velocity);
+  const auto rec   = random_record(5000, L, B, L, 3);
+  const auto table = two_nodes();
+  const auto m     = compute_sample_maps(rec, L, B, 1, 0.013, table, 30, 0.98, 0, 1);
+  const auto w     = node_weights(table.velocity, rec.normal_velocity);
   for (std::size_t j = 0; j < table.depth.size(); ++j)
     {
       double whole = 0, from_cells = 0;

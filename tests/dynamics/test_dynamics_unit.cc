@@ -1,8 +1,7 @@
 // Unit tests of the chamber dynamics: the pieces, each against a value
 // computed independently.
-#include <gtest/gtest.h>
-
 #include <cmath>
+#include <gtest/gtest.h>
 #include <random>
 #include <sstream>
 
@@ -37,11 +36,11 @@ TEST(EventQueue, PopsInTimeOrder)
     q.push(Event{uniform01(rng), i, 0, 0, 0, EventType::cell});
   double last = -1;
   while (!q.empty())
-  {
-    EXPECT_GE(q.top().time, last);
-    last = q.top().time;
-    q.pop();
-  }
+    {
+      EXPECT_GE(q.top().time, last);
+      last = q.top().time;
+      q.pop();
+    }
 }
 
 // The safe-step search against a brute-force scan of the gap on a grid 1000
@@ -53,44 +52,44 @@ TEST(Sonotrode, SafeStepNeverSkipsTheFirstRoot)
   std::mt19937_64 rng(7);
   int found = 0;
   for (int trial = 0; trial < 300; ++trial)
-  {
-    const double t0 = 10.0 + uniform01(rng) * 1e-4;
-    const double z0 = R + plate.position(t0) + 1e-7 + uniform01(rng) * 3e-4;
-    const double v0 = -1.0 + 2.0 * uniform01(rng) * (trial % 3 == 0 ? 0.01 : 1.0);
-    const double t_max = t0 + 2e-3;
-    const double t = next_contact_exact(plate, t0, z0, v0, R, g, t_max);
-    const double dt = 1.0 / 20e3 / 1000;
-    double t_scan = no_event;
-    double gap_prev = z0 - R - plate.position(t0);
-    for (double s = dt; t0 + s <= t_max; s += dt)
     {
-      const double gap = z0 + v0 * s - 0.5 * g * s * s - R - plate.position(t0 + s);
-      if (gap <= 0 && gap_prev > 0)
-      {
-        t_scan = t0 + s;
-        break;
-      }
-      gap_prev = gap;
+      const double t0    = 10.0 + uniform01(rng) * 1e-4;
+      const double z0    = R + plate.position(t0) + 1e-7 + uniform01(rng) * 3e-4;
+      const double v0    = -1.0 + 2.0 * uniform01(rng) * (trial % 3 == 0 ? 0.01 : 1.0);
+      const double t_max = t0 + 2e-3;
+      const double t     = next_contact_exact(plate, t0, z0, v0, R, g, t_max);
+      const double dt    = 1.0 / 20e3 / 1000;
+      double t_scan      = no_event;
+      double gap_prev    = z0 - R - plate.position(t0);
+      for (double s = dt; t0 + s <= t_max; s += dt)
+        {
+          const double gap = z0 + v0 * s - 0.5 * g * s * s - R - plate.position(t0 + s);
+          if (gap <= 0 && gap_prev > 0)
+            {
+              t_scan = t0 + s;
+              break;
+            }
+          gap_prev = gap;
+        }
+      if (t_scan == no_event)
+        {
+          EXPECT_EQ(t, no_event) << "trial " << trial;
+          continue;
+        }
+      ++found;
+      ASSERT_NE(t, no_event) << "trial " << trial;
+      EXPECT_LE(t, t_scan + 1e-15);
+      EXPECT_GE(t, t_scan - dt);
+      const double s = t - t0;
+      EXPECT_NEAR(z0 + v0 * s - 0.5 * g * s * s - R - plate.position(t), 0.0, 2e-12);
     }
-    if (t_scan == no_event)
-    {
-      EXPECT_EQ(t, no_event) << "trial " << trial;
-      continue;
-    }
-    ++found;
-    ASSERT_NE(t, no_event) << "trial " << trial;
-    EXPECT_LE(t, t_scan + 1e-15);
-    EXPECT_GE(t, t_scan - dt);
-    const double s = t - t0;
-    EXPECT_NEAR(z0 + v0 * s - 0.5 * g * s * s - R - plate.position(t), 0.0, 2e-12);
-  }
   EXPECT_GT(found, 100);
 }
 
 TEST(Sonotrode, ParabolaCrossings)
 {
   // Thrown up at 2 m/s from 0: at 0.1 m on the way up and down.
-  const double g = 9.81;
+  const double g  = 9.81;
   const double up = ascending_crossing(0, 2, g, 0.1), down = descending_crossing(0, 2, g, 0.1);
   EXPECT_NEAR(2 * up - 0.5 * g * up * up, 0.1, 1e-15);
   EXPECT_NEAR(2 * down - 0.5 * g * down * down, 0.1, 1e-15);
@@ -113,14 +112,14 @@ TEST(Placement, SeededNoOverlapClearError)
   EXPECT_NE(a.position(0), c.position(0));
   p.shot_count = 4000; // 0.41 of the chamber
   try
-  {
-    Simulation d(p);
-    FAIL() << "4000 shot placed in the study chamber";
-  }
+    {
+      Simulation d(p);
+      FAIL() << "4000 shot placed in the study chamber";
+    }
   catch (const PlacementError &e)
-  {
-    EXPECT_NE(std::string(e.what()).find("at most 0.3"), std::string::npos) << e.what();
-  }
+    {
+      EXPECT_NE(std::string(e.what()).find("at most 0.3"), std::string::npos) << e.what();
+    }
 }
 
 TEST(Statistics, DentLawAndHistograms)
@@ -136,12 +135,12 @@ TEST(Statistics, DentLawAndHistograms)
   ChamberParameters p;
   p.coverage_resolution = 5e-6;
   SampleImpact hit;
-  hit.x = 0.04;
-  hit.y = 0.018;
+  hit.x               = 0.04;
+  hit.y               = 0.018;
   hit.normal_velocity = 3.0;
-  hit.angle_deg = 5;
-  const auto s = compute_statistics({hit}, p);
-  const double d = print_diameter(3.0, p.shot_diameter, p.shot_density, p.sample_dynamic_hardness);
+  hit.angle_deg       = 5;
+  const auto s        = compute_statistics({hit}, p);
+  const double d      = print_diameter(3.0, p.shot_diameter, p.shot_density, p.sample_dynamic_hardness);
   EXPECT_NEAR(s.coverage_rate, M_PI * d * d / 4 / (p.length * p.width), 0.01 * s.coverage_rate);
   EXPECT_DOUBLE_EQ(s.share_angle_below_10, 1.0);
 }
@@ -151,17 +150,17 @@ TEST(Statistics, DentLawAndHistograms)
 TEST(Simulation, SampleImpactRecord)
 {
   ChamberParameters p;
-  p.shot_count = 1;
-  p.amplitude = 0;
-  p.warm_up_time = 0;
+  p.shot_count               = 1;
+  p.amplitude                = 0;
+  p.warm_up_time             = 0;
   p.restitution[top_surface] = RestitutionLaw(0.6, 1e9);
   Simulation sim(p);
   const double z0 = 0.01, vz = 2.0, vx = 0.3;
   sim.set_state({Eigen::Vector3d(0.02, 0.018, z0)}, {Eigen::Vector3d(vx, 0, vz)});
   sim.run_until(0.05);
   ASSERT_GE(sim.impacts().size(), 1u);
-  const auto &hit = sim.impacts()[0];
-  const double d = p.height - p.shot_radius() - z0;
+  const auto &hit    = sim.impacts()[0];
+  const double d     = p.height - p.shot_radius() - z0;
   const double v_top = std::sqrt(vz * vz - 2 * p.gravity * d);
   EXPECT_NEAR(hit.normal_velocity, v_top, 1e-12);
   EXPECT_NEAR(hit.time, (vz - v_top) / p.gravity, 1e-12);
@@ -176,7 +175,7 @@ TEST(Simulation, SampleImpactRecord)
 TEST(Checkpoint, RestartEqualsUninterruptedRun)
 {
   ChamberParameters p;
-  p.end_time = 3;
+  p.end_time     = 3;
   p.warm_up_time = 0.2;
   Simulation whole(p);
   whole.run_until(p.end_time);
@@ -191,16 +190,16 @@ TEST(Checkpoint, RestartEqualsUninterruptedRun)
 
   ASSERT_EQ(second.impacts().size(), whole.impacts().size());
   for (std::size_t k = 0; k < whole.impacts().size(); ++k)
-  {
-    EXPECT_EQ(second.impacts()[k].time, whole.impacts()[k].time);
-    EXPECT_EQ(second.impacts()[k].shot, whole.impacts()[k].shot);
-    EXPECT_EQ(second.impacts()[k].velocity_before, whole.impacts()[k].velocity_before);
-  }
+    {
+      EXPECT_EQ(second.impacts()[k].time, whole.impacts()[k].time);
+      EXPECT_EQ(second.impacts()[k].shot, whole.impacts()[k].shot);
+      EXPECT_EQ(second.impacts()[k].velocity_before, whole.impacts()[k].velocity_before);
+    }
   EXPECT_EQ(second.counts().events(), whole.counts().events());
   EXPECT_EQ(second.position(3), whole.position(3));
 
   ChamberParameters other = p;
-  other.shot_count = 46;
+  other.shot_count        = 46;
   Simulation wrong(other);
   std::stringstream again;
   first.save_checkpoint(again);
@@ -214,33 +213,33 @@ TEST(Checkpoint, RestartEqualsUninterruptedRun)
 TEST(RoughSpheres, ObliqueImpactStickingAndSliding)
 {
   for (double f : {10.0, 0.05})
-  {
-    ChamberParameters p;
-    p.shot_count = 1;
-    p.amplitude = 0;
-    p.gravity = 0;
-    p.warm_up_time = 0;
-    p.tangential_model = TangentialModel::rough;
-    p.friction_coefficient = f;
-    p.rough_tangential_restitution = 0;
-    p.restitution[top_surface] = RestitutionLaw(0.6, 1e9);
-    Simulation sim(p);
-    const double vt = 1.0, vn = 2.0, R = p.shot_radius();
-    sim.set_state({Eigen::Vector3d(0.02, 0.018, p.height - R - 1e-3)}, {Eigen::Vector3d(vt, 0, vn)});
-    sim.run_until(1e-3);
-    ASSERT_EQ(sim.counts().top, 1u);
-    const Eigen::Vector3d v = sim.velocity(0), w = sim.angular_velocity(0);
-    EXPECT_NEAR(v[2], -0.6 * vn, 1e-12);
-    if (f > 1)
     {
-      EXPECT_NEAR(v[0], 5.0 / 7.0 * vt, 1e-12);
-      const Eigen::Vector3d contact = v + R * w.cross(Eigen::Vector3d(0, 0, 1));
-      EXPECT_NEAR(contact[0], 0.0, 1e-12);
-      EXPECT_NEAR(contact[1], 0.0, 1e-12);
+      ChamberParameters p;
+      p.shot_count                   = 1;
+      p.amplitude                    = 0;
+      p.gravity                      = 0;
+      p.warm_up_time                 = 0;
+      p.tangential_model             = TangentialModel::rough;
+      p.friction_coefficient         = f;
+      p.rough_tangential_restitution = 0;
+      p.restitution[top_surface]     = RestitutionLaw(0.6, 1e9);
+      Simulation sim(p);
+      const double vt = 1.0, vn = 2.0, R = p.shot_radius();
+      sim.set_state({Eigen::Vector3d(0.02, 0.018, p.height - R - 1e-3)}, {Eigen::Vector3d(vt, 0, vn)});
+      sim.run_until(1e-3);
+      ASSERT_EQ(sim.counts().top, 1u);
+      const Eigen::Vector3d v = sim.velocity(0), w = sim.angular_velocity(0);
+      EXPECT_NEAR(v[2], -0.6 * vn, 1e-12);
+      if (f > 1)
+        {
+          EXPECT_NEAR(v[0], 5.0 / 7.0 * vt, 1e-12);
+          const Eigen::Vector3d contact = v + R * w.cross(Eigen::Vector3d(0, 0, 1));
+          EXPECT_NEAR(contact[0], 0.0, 1e-12);
+          EXPECT_NEAR(contact[1], 0.0, 1e-12);
+        }
+      else
+        EXPECT_NEAR(vt - v[0], f * (1 + 0.6) * vn, 1e-12);
+      // Energy: translation + rotation, what the contact took is booked.
+      EXPECT_NEAR(sim.energy_ledger_residual(), 0.0, 1e-18);
     }
-    else
-      EXPECT_NEAR(vt - v[0], f * (1 + 0.6) * vn, 1e-12);
-    // Energy: translation + rotation, what the contact took is booked.
-    EXPECT_NEAR(sim.energy_ledger_residual(), 0.0, 1e-18);
-  }
 }

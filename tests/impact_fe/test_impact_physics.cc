@@ -1,11 +1,10 @@
 // Validation of the impact model (issue 4): each test compares with theory
 // or with a finer computation and can fail. The measured numbers are
 // printed (and quoted in docs/theory_impact.md).
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <gtest/gtest.h>
 
 #include "common/parameters.h"
 #include "impact_fe/impact_model.h"
@@ -30,25 +29,36 @@ namespace
     return a;
   }
 
-  const std::vector<std::string> elastic = {"Target material/Material=custom", "Target material/Hardening law=linear",
-                                            "Target material/Yield stress=1e14", "Output/Profile depth=2e-4"};
+  const std::vector<std::string> elastic           = {"Target material/Material=custom",
+                                                      "Target material/Hardening law=linear",
+                                                      "Target material/Yield stress=1e14",
+                                                      "Output/Profile depth=2e-4"};
   const std::vector<std::string> perfectly_plastic = {"Target material/Material=custom",
                                                       "Target material/Hardening law=linear",
                                                       "Target material/Yield stress=325e6",
                                                       "Target material/Hardening modulus=0"};
-  const std::vector<std::string> coarse = {"Mesh/Cells per contact radius=6"};
+  const std::vector<std::string> coarse            = {"Mesh/Cells per contact radius=6"};
 
-  double rel(double a, double b) { return (a - b) / b; }
+  double rel(double a, double b)
+  {
+    return (a - b) / b;
+  }
 
   void expect_hertz(const ImpactParameters &p, const ImpactResult &r, double tol)
   {
     const HertzImpact h = hertz_impact(p, r.impact_velocity_m_s);
-    std::printf("Hertz check: force %.5g N (%+.2f %%), penetration %.5g m (%+.2f %%), contact radius %.5g m (%+.2f %%), "
+    std::printf("Hertz check: force %.5g N (%+.2f %%), penetration %.5g m (%+.2f %%), contact radius %.5g m "
+                "(%+.2f %%), "
                 "contact time %.5g s (%+.2f %%), restitution %.5f\n",
-                r.peak_force_N, 100 * rel(r.peak_force_N, h.peak_force_N), r.max_penetration_m,
-                100 * rel(r.max_penetration_m, h.max_penetration_m), r.max_contact_radius_m,
-                100 * rel(r.max_contact_radius_m, h.contact_radius_m), r.contact_time_s,
-                100 * rel(r.contact_time_s, h.contact_time_s), r.restitution);
+                r.peak_force_N,
+                100 * rel(r.peak_force_N, h.peak_force_N),
+                r.max_penetration_m,
+                100 * rel(r.max_penetration_m, h.max_penetration_m),
+                r.max_contact_radius_m,
+                100 * rel(r.max_contact_radius_m, h.contact_radius_m),
+                r.contact_time_s,
+                100 * rel(r.contact_time_s, h.contact_time_s),
+                r.restitution);
     EXPECT_NEAR(rel(r.peak_force_N, h.peak_force_N), 0, tol);
     EXPECT_NEAR(rel(r.max_penetration_m, h.max_penetration_m), 0, tol);
     EXPECT_NEAR(rel(r.max_contact_radius_m, h.contact_radius_m), 0, tol);
@@ -70,12 +80,15 @@ TEST(ImpactValidation, YieldOnsetMatchesJohnson)
   // velocity at which the largest von Mises stress reaches Y.
   const double Y = 325e6, v1 = 0.1;
   const ImpactParameters pe = parameters(with(elastic, coarse));
-  const ImpactResult re = simulate_impact(pe, v1);
-  const double v_fe = v1 * std::pow(Y / re.max_von_mises_Pa, 2.5);
+  const ImpactResult re     = simulate_impact(pe, v1);
+  const double v_fe         = v1 * std::pow(Y / re.max_von_mises_Pa, 2.5);
   const ImpactParameters pp = parameters(with(perfectly_plastic, coarse));
-  const double v_j = johnson_yield_velocity(pp);
-  std::printf("yield onset: FE %.5g m/s, Johnson %.5g m/s (%+.1f %%); peak von Mises / p0 = %.4f\n", v_fe, v_j,
-              100 * rel(v_fe, v_j), re.max_von_mises_Pa / hertz_impact(pe, v1).peak_pressure_Pa);
+  const double v_j          = johnson_yield_velocity(pp);
+  std::printf("yield onset: FE %.5g m/s, Johnson %.5g m/s (%+.1f %%); peak von Mises / p0 = %.4f\n",
+              v_fe,
+              v_j,
+              100 * rel(v_fe, v_j),
+              re.max_von_mises_Pa / hertz_impact(pe, v1).peak_pressure_Pa);
   EXPECT_NEAR(rel(v_fe, v_j), 0, 0.2);
   // and the elastoplastic model agrees: no plastic strain below, some above
   EXPECT_EQ(simulate_impact(pp, 0.8 * v_fe).max_peeq, 0.0);
@@ -84,15 +97,20 @@ TEST(ImpactValidation, YieldOnsetMatchesJohnson)
 
 TEST(ImpactValidation, RestitutionFallsTowardsMinusQuarterPower)
 {
-  const ImpactParameters p = parameters(with(perfectly_plastic, coarse));
+  const ImpactParameters p    = parameters(with(perfectly_plastic, coarse));
   const std::vector<double> v = {1.0, 2.0, 4.0};
   std::vector<double> e;
   for (double vi : v)
     e.push_back(simulate_impact(p, vi).restitution);
   const double s1 = std::log(e[1] / e[0]) / std::log(v[1] / v[0]);
   const double s2 = std::log(e[2] / e[1]) / std::log(v[2] / v[1]);
-  std::printf("restitution (perfectly plastic, Y = 325 MPa): %.4f %.4f %.4f at 1, 2, 4 m/s; log-log slopes %.4f, %.4f\n",
-              e[0], e[1], e[2], s1, s2);
+  std::printf("restitution (perfectly plastic, Y = 325 MPa): %.4f %.4f %.4f at 1, 2, 4 m/s; log-log slopes "
+              "%.4f, %.4f\n",
+              e[0],
+              e[1],
+              e[2],
+              s1,
+              s2);
   EXPECT_GT(e[0], e[1]);
   EXPECT_GT(e[1], e[2]);
   EXPECT_GT(s2, -0.40);
@@ -104,13 +122,20 @@ TEST(ImpactValidation, EnergyBalanceAndProfiles)
   // 8 cells per contact radius: 4 % from the finest mesh on the peak
   // stress, enough for a balance that holds on every mesh
   const ImpactParameters p = parameters({"Mesh/Cells per contact radius=8"});
-  const ImpactResult r = simulate_impact(p, 3.0);
+  const ImpactResult r     = simulate_impact(p, 3.0);
   const double error =
-    (r.kinetic_energy_in_J - r.kinetic_energy_out_J - r.plastic_work_J - r.elastic_energy_J) / r.kinetic_energy_in_J;
-  std::printf("default impact: restitution %.5f, peak residual stress %.5g Pa at %.4g m, compressive depth %.4g m, "
-              "print diameter %.5g m, energy balance error %+.3f %%, %.2f s\n",
-              r.restitution, r.peak_residual_stress_Pa, r.depth_of_peak_m, r.compressive_depth_m, r.print_diameter_m,
-              100 * error, r.wall_time_s);
+    (r.kinetic_energy_in_J - r.kinetic_energy_out_J - r.plastic_work_J - r.elastic_energy_J) /
+    r.kinetic_energy_in_J;
+  std::printf(
+    "default impact: restitution %.5f, peak residual stress %.5g Pa at %.4g m, compressive depth %.4g m, "
+    "print diameter %.5g m, energy balance error %+.3f %%, %.2f s\n",
+    r.restitution,
+    r.peak_residual_stress_Pa,
+    r.depth_of_peak_m,
+    r.compressive_depth_m,
+    r.print_diameter_m,
+    100 * error,
+    r.wall_time_s);
   EXPECT_LT(std::abs(error), 0.02);
   EXPECT_TRUE(r.converged);
   EXPECT_LT(r.peak_residual_stress_Pa, 0);
@@ -135,15 +160,24 @@ TEST(ImpactValidation, MeshAndTimeStepConvergence)
   std::vector<double> f, d;
   for (int n : {4, 6, 9})
     {
-      const ImpactResult r = simulate_impact(parameters({"Mesh/Cells per contact radius=" + std::to_string(n)}), 3.0);
+      const ImpactResult r =
+        simulate_impact(parameters({"Mesh/Cells per contact radius=" + std::to_string(n)}), 3.0);
       f.push_back(r.peak_residual_stress_Pa);
       d.push_back(r.compressive_depth_m);
     }
-  const double q = std::log(std::abs((f[0] - f[1]) / (f[1] - f[2]))) / std::log(1.5);
+  const double q          = std::log(std::abs((f[0] - f[1]) / (f[1] - f[2]))) / std::log(1.5);
   const double richardson = std::abs(f[2] - f[1]) / (std::pow(1.5, q) - 1) / std::abs(f[2]);
-  std::printf("mesh: peak residual stress %.5g %.5g %.5g Pa, compressive depth %.4g %.4g %.4g m; observed order %.2f, "
-              "Richardson error of the finest %.2f %%\n",
-              f[0], f[1], f[2], d[0], d[1], d[2], q, 100 * richardson);
+  std::printf(
+    "mesh: peak residual stress %.5g %.5g %.5g Pa, compressive depth %.4g %.4g %.4g m; observed order %.2f, "
+    "Richardson error of the finest %.2f %%\n",
+    f[0],
+    f[1],
+    f[2],
+    d[0],
+    d[1],
+    d[2],
+    q,
+    100 * richardson);
   // converging, at an order near that of the Q2 stresses, with the
   // estimated error of the finest mesh of this (coarse) sequence bounded
   EXPECT_LT(std::abs(f[2] - f[1]), std::abs(f[1] - f[0]));
@@ -152,12 +186,17 @@ TEST(ImpactValidation, MeshAndTimeStepConvergence)
 
   std::vector<double> g;
   for (int n : {25, 50, 100})
-    g.push_back(simulate_impact(parameters(with(coarse, {"Time stepping/Steps per contact time=" + std::to_string(n)})),
-                                3.0)
-                  .peak_residual_stress_Pa);
+    g.push_back(
+      simulate_impact(parameters(with(coarse, {"Time stepping/Steps per contact time=" + std::to_string(n)})),
+                      3.0)
+        .peak_residual_stress_Pa);
   const double qt = std::log(std::abs((g[0] - g[1]) / (g[1] - g[2]))) / std::log(2.0);
-  std::printf("time step: peak residual stress %.5g %.5g %.5g Pa at 25, 50, 100 steps per contact time; order %.2f\n",
-              g[0], g[1], g[2], qt);
+  std::printf(
+    "time step: peak residual stress %.5g %.5g %.5g Pa at 25, 50, 100 steps per contact time; order %.2f\n",
+    g[0],
+    g[1],
+    g[2],
+    qt);
   EXPECT_LT(std::abs(rel(g[1], g[2])), 0.01);
 }
 
@@ -166,7 +205,10 @@ TEST(ImpactValidation, FarBoundaryDoesNotChangeTheProfile)
   const ImpactResult a = simulate_impact(parameters(with(coarse, {"Mesh/Target size=80"})), 3.0);
   const ImpactResult b = simulate_impact(parameters(with(coarse, {"Mesh/Target size=160"})), 3.0);
   std::printf("target size 80 / 160: peak residual stress %.5g / %.5g Pa, restitution %.5f / %.5f\n",
-              a.peak_residual_stress_Pa, b.peak_residual_stress_Pa, a.restitution, b.restitution);
+              a.peak_residual_stress_Pa,
+              b.peak_residual_stress_Pa,
+              a.restitution,
+              b.restitution);
   EXPECT_LT(std::abs(rel(a.peak_residual_stress_Pa, b.peak_residual_stress_Pa)), 0.01);
   EXPECT_LT(std::abs(rel(a.restitution, b.restitution)), 0.01);
 }
@@ -175,9 +217,14 @@ TEST(ImpactHardCases, TenMetresPerSecondSoftAndNearElastic)
 {
   const ImpactResult fast = simulate_impact(parameters(coarse), 10.0);
   const ImpactResult soft = simulate_impact(parameters(with(coarse, {"Target material/Material=316L"})), 5.0);
-  const ImpactResult hard = simulate_impact(parameters(with(coarse, {"Target material/Material=Inconel718"})), 0.1);
-  std::printf("hard cases: Al2024 10 m/s e = %.4f (%d cuts); 316L 5 m/s e = %.4f; Inconel718 0.1 m/s e = %.4f\n",
-              fast.restitution, fast.step_cuts, soft.restitution, hard.restitution);
+  const ImpactResult hard =
+    simulate_impact(parameters(with(coarse, {"Target material/Material=Inconel718"})), 0.1);
+  std::printf(
+    "hard cases: Al2024 10 m/s e = %.4f (%d cuts); 316L 5 m/s e = %.4f; Inconel718 0.1 m/s e = %.4f\n",
+    fast.restitution,
+    fast.step_cuts,
+    soft.restitution,
+    hard.restitution);
   for (const ImpactResult *r : {&fast, &soft, &hard})
     {
       EXPECT_TRUE(r->converged);
@@ -196,15 +243,22 @@ TEST(ImpactValidation, QuasiStaticAgainstDynamicTarget)
   for (double v : {3.0, 8.0})
     {
       const ImpactResult qs = simulate_impact(parameters(coarse), v);
-      const ImpactResult dyn = simulate_impact(parameters(with(coarse, {"Time stepping/Target inertia=true"})), v);
-      std::printf("V = %.1f m/s, quasi-static / dynamic: peak residual stress %.5g / %.5g Pa (%+.2f %%), restitution "
-                  "%.5f / %.5f (%+.2f %%), peak force %+.2f %%, contact time %+.2f %%, target kinetic energy at "
-                  "separation %.2f %% of the shot's\n",
-                  v, qs.peak_residual_stress_Pa, dyn.peak_residual_stress_Pa,
-                  100 * rel(dyn.peak_residual_stress_Pa, qs.peak_residual_stress_Pa), qs.restitution, dyn.restitution,
-                  100 * rel(dyn.restitution, qs.restitution), 100 * rel(dyn.peak_force_N, qs.peak_force_N),
-                  100 * rel(dyn.contact_time_s, qs.contact_time_s),
-                  100 * dyn.target_kinetic_energy_J / dyn.kinetic_energy_in_J);
+      const ImpactResult dyn =
+        simulate_impact(parameters(with(coarse, {"Time stepping/Target inertia=true"})), v);
+      std::printf(
+        "V = %.1f m/s, quasi-static / dynamic: peak residual stress %.5g / %.5g Pa (%+.2f %%), restitution "
+        "%.5f / %.5f (%+.2f %%), peak force %+.2f %%, contact time %+.2f %%, target kinetic energy at "
+        "separation %.2f %% of the shot's\n",
+        v,
+        qs.peak_residual_stress_Pa,
+        dyn.peak_residual_stress_Pa,
+        100 * rel(dyn.peak_residual_stress_Pa, qs.peak_residual_stress_Pa),
+        qs.restitution,
+        dyn.restitution,
+        100 * rel(dyn.restitution, qs.restitution),
+        100 * rel(dyn.peak_force_N, qs.peak_force_N),
+        100 * rel(dyn.contact_time_s, qs.contact_time_s),
+        100 * dyn.target_kinetic_energy_J / dyn.kinetic_energy_in_J);
       EXPECT_LT(std::abs(rel(dyn.peak_residual_stress_Pa, qs.peak_residual_stress_Pa)), 0.02);
       // the waves left in the target carry ~1 % of the energy: restitution
       // is the quantity that feels the inertia most

@@ -1,8 +1,7 @@
 // Unit tests of the impact model's pieces: the J2 return mapping and its
 // consistent tangent, the parameters and their checks, the estimates.
-#include <gtest/gtest.h>
-
 #include <cmath>
+#include <gtest/gtest.h>
 
 #include "common/errors.h"
 #include "common/parameters.h"
@@ -18,14 +17,14 @@ namespace
   TargetMaterial custom(HardeningLaw law)
   {
     TargetMaterial m;
-    m.name = "custom";
-    m.law = law;
-    m.yield_stress_Pa = 300e6;
+    m.name                 = "custom";
+    m.law                  = law;
+    m.yield_stress_Pa      = 300e6;
     m.hardening_modulus_Pa = 1e9;
-    m.voce_saturation_Pa = 150e6;
-    m.voce_rate = 20;
+    m.voce_saturation_Pa   = 150e6;
+    m.voce_rate            = 20;
     m.kinematic_modulus_Pa = 20e9;
-    m.dynamic_recovery = law == HardeningLaw::armstrong_frederick ? 100 : 0;
+    m.dynamic_recovery     = law == HardeningLaw::armstrong_frederick ? 100 : 0;
     return m;
   }
 
@@ -40,7 +39,10 @@ namespace
     return e;
   }
 
-  double von_mises(const Tensor2 &t) { return std::sqrt(1.5) * dealii::deviator(t).norm(); }
+  double von_mises(const Tensor2 &t)
+  {
+    return std::sqrt(1.5) * dealii::deviator(t).norm();
+  }
 
   ImpactParameters parameters(const std::vector<std::string> &sets)
   {
@@ -53,18 +55,20 @@ namespace
 } // namespace
 
 class HardeningLaws : public ::testing::TestWithParam<HardeningLaw>
-{};
+{
+};
 
 TEST_P(HardeningLaws, ReturnLandsOnTheYieldSurface)
 {
   const TargetMaterial m = custom(GetParam());
   const J2Plasticity law(m);
   PlasticState old, now;
-  const double dt = 1e-6;
+  const double dt     = 1e-6;
   const Tensor2 sigma = law.project_to_yield_surface(strain(1), old, dt, now, nullptr);
   ASSERT_GT(now.equivalent_plastic_strain, 0);
   const double p = now.equivalent_plastic_strain;
-  const double f = std::sqrt(1.5) * (dealii::deviator(sigma) - now.back_stress).norm() - law.flow_stress(p, p / dt);
+  const double f =
+    std::sqrt(1.5) * (dealii::deviator(sigma) - now.back_stress).norm() - law.flow_stress(p, p / dt);
   EXPECT_LT(std::abs(f), 1e-6 * m.yield_stress_Pa);
   // plastic flow is isochoric
   EXPECT_LT(std::abs(dealii::trace(now.plastic_strain)), 1e-14);
@@ -78,15 +82,15 @@ TEST_P(HardeningLaws, TangentIsConsistent)
   // from a state with history, so that the back stress and p matter
   law.project_to_yield_surface(strain(0.7), PlasticState(), 1e-6, old, nullptr);
   Tensor4 C;
-  const Tensor2 eps = strain(1.0);
+  const Tensor2 eps   = strain(1.0);
   const Tensor2 sigma = law.project_to_yield_surface(eps, old, 1e-6, now, &C);
   ASSERT_GT(now.equivalent_plastic_strain, old.equivalent_plastic_strain);
   const unsigned int comp[4][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}};
-  const double h = 1e-7;
+  const double h                = 1e-7;
   for (const auto &kl : comp)
     {
       Tensor2 d;
-      d[kl[0]][kl[1]] = h;
+      d[kl[0]][kl[1]]  = h;
       const Tensor2 fd = (law.project_to_yield_surface(eps + d, old, 1e-6, tmp, nullptr) -
                           law.project_to_yield_surface(eps - d, old, 1e-6, tmp, nullptr)) /
                          (2 * h);
@@ -96,8 +100,11 @@ TEST_P(HardeningLaws, TangentIsConsistent)
   (void)sigma;
 }
 
-INSTANTIATE_TEST_SUITE_P(Impact, HardeningLaws,
-                         ::testing::Values(HardeningLaw::linear, HardeningLaw::voce, HardeningLaw::johnson_cook,
+INSTANTIATE_TEST_SUITE_P(Impact,
+                         HardeningLaws,
+                         ::testing::Values(HardeningLaw::linear,
+                                           HardeningLaw::voce,
+                                           HardeningLaw::johnson_cook,
                                            HardeningLaw::armstrong_frederick),
                          [](const ::testing::TestParamInfo<HardeningLaw> &info) {
                            std::string name = to_string(info.param);
@@ -113,7 +120,7 @@ TEST(ImpactPlasticity, ElasticBelowYieldAndRateHardening)
   const J2Plasticity law(m);
   PlasticState now;
   const Tensor2 small = strain(0.01);
-  const Tensor2 s = law.project_to_yield_surface(small, PlasticState(), 1e-6, now, nullptr);
+  const Tensor2 s     = law.project_to_yield_surface(small, PlasticState(), 1e-6, now, nullptr);
   EXPECT_EQ(now.equivalent_plastic_strain, 0);
   EXPECT_NEAR(von_mises(s), von_mises(law.elastic_tangent() * small), 1e-6);
   // Johnson-Cook: a faster step gives a higher flow stress (C ln(pdot))
@@ -122,7 +129,8 @@ TEST(ImpactPlasticity, ElasticBelowYieldAndRateHardening)
   const double ss = von_mises(law.project_to_yield_surface(strain(1), PlasticState(), 1e2, slow, nullptr));
   EXPECT_GT(sf, ss);
   EXPECT_NEAR(law.flow_stress(0, 0), m.jc_A_Pa, 1e-6);
-  EXPECT_NEAR(law.flow_stress(0.1, 1e4), (m.jc_A_Pa + m.jc_B_Pa * std::pow(0.1, m.jc_n)) * (1 + m.jc_C * std::log1p(1e4)),
+  EXPECT_NEAR(law.flow_stress(0.1, 1e4),
+              (m.jc_A_Pa + m.jc_B_Pa * std::pow(0.1, m.jc_n)) * (1 + m.jc_C * std::log1p(1e4)),
               1e-3);
 }
 
@@ -174,7 +182,7 @@ TEST(ImpactParameters, BadInputIsAnInputError)
 TEST(ImpactEstimates, HertzAndJohnson)
 {
   const ImpactParameters p = parameters({});
-  const HertzImpact h = hertz_impact(p, 3.0);
+  const HertzImpact h      = hertz_impact(p, 3.0);
   // 3 mm steel on Al 2024 at 3 m/s, by hand: delta = (15 m v^2 / (16 E* sqrt(R)))^(2/5)
   EXPECT_NEAR(h.max_penetration_m, 9.697e-6, 0.01e-6);
   EXPECT_NEAR(h.peak_force_N, 127.9, 0.1);
@@ -183,7 +191,7 @@ TEST(ImpactEstimates, HertzAndJohnson)
   EXPECT_NEAR(0.4 * h.peak_force_N * h.max_penetration_m, 0.5 * p.shot_mass() * 9, 1e-9);
   EXPECT_NEAR(johnson_yield_velocity(parameters({})), 0.00981, 0.0001);
   ImpactParameters elastic = p;
-  elastic.rigid = false;
+  elastic.rigid            = false;
   EXPECT_LT(elastic.effective_modulus(), p.effective_modulus());
 }
 
@@ -210,7 +218,8 @@ TEST(ImpactInputs, MaterialFilesMatchTheBuiltInTable)
       dealii::ParameterHandler prm;
       declare_impact_parameters(prm);
       const std::string file = std::string(USP_SOURCE_DIR) + "/inputs/impact/" + scene + ".prm";
-      EXPECT_NO_THROW(usp::parse_parameters(prm, usp::read_file(file), file); parse_impact_parameters(prm)) << file;
+      EXPECT_NO_THROW(usp::parse_parameters(prm, usp::read_file(file), file); parse_impact_parameters(prm))
+        << file;
     }
 }
 
@@ -232,7 +241,7 @@ TEST(ImpactPlasticity, JohnsonCookTangentNearFirstYield)
         for (unsigned int k = 0; k < 3; ++k)
           {
             Tensor2 d;
-            d[k][k] = h;
+            d[k][k]          = h;
             const Tensor2 fd = (law.project_to_yield_surface(eps + d, PlasticState(), dt, tmp, nullptr) -
                                 law.project_to_yield_surface(eps - d, PlasticState(), dt, tmp, nullptr)) /
                                (2 * h);
