@@ -32,3 +32,8 @@ if(USP_MPIEXEC)
   set_tests_properties(pipeline.mpi_two_ranks PROPERTIES LABELS pipeline TIMEOUT 900
     FIXTURES_REQUIRED pipeline_run PROCESSORS 2)
 endif()
+
+add_test(NAME pipeline.two_way
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/two_way -P ${CMAKE_CURRENT_SOURCE_DIR}/check_two_way.cmake)
+set_tests_properties(pipeline.two_way PROPERTIES LABELS pipeline TIMEOUT 900)

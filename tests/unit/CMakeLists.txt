@@ -43,3 +43,11 @@ foreach(_sub chamber impact pipeline)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_parameter_docs.cmake)
   set_tests_properties(docs.parameters_up_to_date.${_sub} PROPERTIES LABELS unit TIMEOUT 60)
 endforeach()
+
+# The pipeline's impacts.h5 input: missing, not HDF5 (truncated), or an HDF5
+# file of another kind.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cli/garbage.h5 "this is not HDF5\n")
+usp_cli_test(pipeline_impacts_missing 2 "Impacts file.*no_such.h5.*does not exist"
+  pipeline --set "Pipeline/Impacts file=no_such.h5" --validate)
+usp_cli_test(pipeline_impacts_not_hdf5 2 "garbage.h5.*not an HDF5 file"
+  pipeline --set "Pipeline/Impacts file=garbage.h5" -o garbage-run)
