@@ -83,18 +83,6 @@ namespace usp
       }
   }
 
-  std::string enter_path(dealii::ParameterHandler &prm, const std::string &path, int &depth)
-  {
-    depth            = 0;
-    std::string rest = path;
-    for (std::size_t slash; (slash = rest.find('/')) != std::string::npos; rest = rest.substr(slash + 1))
-      {
-        prm.enter_subsection(trim(rest.substr(0, slash)));
-        ++depth;
-      }
-    return trim(rest);
-  }
-
   void set_parameter(dealii::ParameterHandler &prm, const std::string &assignment)
   {
     const auto eq = assignment.find('=');

@@ -23,9 +23,6 @@ namespace usp
   /// value does not match the pattern.
   void set_parameter(dealii::ParameterHandler &prm, const std::string &assignment);
 
-  /// Enters the subsections of "A/B/Entry" and returns "Entry".
-  std::string enter_path(dealii::ParameterHandler &prm, const std::string &path, int &depth);
-
   /// All parameters, defaults resolved (prm text / JSON text).
   std::string parameters_as_prm(const dealii::ParameterHandler &prm);
   std::string parameters_as_json(const dealii::ParameterHandler &prm);

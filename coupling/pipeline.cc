@@ -92,6 +92,17 @@ namespace usp::coupling
     return w;
   }
 
+  std::vector<double> combine_profiles(const std::vector<double> &w,
+                                       const std::vector<std::vector<double>> &profiles)
+  {
+    std::vector<double> out(profiles.front().size(), 0.0);
+    for (std::size_t k = 0; k < w.size(); ++k)
+      if (w[k] != 0)
+        for (std::size_t j = 0; j < out.size(); ++j)
+          out[j] += w[k] * profiles[k][j];
+    return out;
+  }
+
   namespace
   {
     // -------------------------------------------------------------------
@@ -145,12 +156,13 @@ namespace usp::coupling
                         Patterns::Integer(0, 100000),
                         "Bootstrap resamples of the impacts for the sampling error of the averaged profile "
                         "(0: none). Integer in [0, 100000].");
-      prm.declare_entry("Discretisation check",
-                        "true",
-                        Patterns::Bool(),
-                        "Run the mean-velocity impact once more with 1.5 times the cells per contact radius and "
-                        "report the change of the peak residual stress, extrapolated (Richardson, order 2), as "
-                        "the impact model's discretisation error.");
+      prm.declare_entry(
+        "Discretisation check",
+        "true",
+        Patterns::Bool(),
+        "Run the mean-velocity impact once more with 1.5 times the cells per contact radius and "
+        "report the change of the peak residual stress, extrapolated (Richardson, order 2), as "
+        "the impact model's discretisation error.");
       prm.declare_entry(
         "Impact resolution",
         "fixed",
@@ -495,15 +507,6 @@ namespace usp::coupling
 
     // -------------------------------------------------------------------
     // The average and its sampling error.
-    std::vector<double> combine(const std::vector<double> &w,
-                                const std::vector<std::vector<double>> &profiles)
-    {
-      std::vector<double> out(profiles.front().size(), 0.0);
-      for (std::size_t k = 0; k < w.size(); ++k)
-        for (std::size_t j = 0; j < out.size(); ++j)
-          out[j] += w[k] * profiles[k][j];
-      return out;
-    }
 
     double quantile(std::vector<double> v, double q)
     {
@@ -880,16 +883,18 @@ namespace usp::coupling
           pavg.push_back(r.sigma_rr_print_average_Pa);
           ppeeq.push_back(r.peeq_centre);
         }
-      const std::vector<double> weights = node_weights(node_v, velocities);
-      const std::vector<double> avg_rr = combine(weights, prr), avg_zz = combine(weights, pzz),
-                                avg_print = combine(weights, pavg), avg_peeq = combine(weights, ppeeq);
-      const ProfileMetrics m_avg = profile_metrics(depth, avg_rr);
+      const std::vector<double> weights   = node_weights(node_v, velocities);
+      const std::vector<double> avg_rr    = combine_profiles(weights, prr),
+                                avg_zz    = combine_profiles(weights, pzz),
+                                avg_print = combine_profiles(weights, pavg),
+                                avg_peeq  = combine_profiles(weights, ppeeq);
+      const ProfileMetrics m_avg          = profile_metrics(depth, avg_rr);
       std::vector<double> coupled_rr;
       ProfileMetrics m_coupled;
       double coupled_mean_v = 0;
       if (pp.two_way)
         {
-          coupled_rr     = combine(node_weights(node_v, coupled_velocities), prr);
+          coupled_rr     = combine_profiles(node_weights(node_v, coupled_velocities), prr);
           m_coupled      = profile_metrics(depth, coupled_rr);
           coupled_mean_v = std::accumulate(coupled_velocities.begin(), coupled_velocities.end(), 0.0) /
                            coupled_velocities.size();
@@ -908,7 +913,7 @@ namespace usp::coupling
             {
               for (auto &v : resampled)
                 v = velocities[pick(rng)];
-              const auto profile = combine(node_weights(node_v, resampled), prr);
+              const auto profile = combine_profiles(node_weights(node_v, resampled), prr);
               for (std::size_t j = 0; j < depth.size(); ++j)
                 samples[j].push_back(profile[j]);
               peaks.push_back(profile_metrics(depth, profile).peak_stress_Pa);
@@ -966,12 +971,14 @@ namespace usp::coupling
           // the change into the coarse mesh's error: e = d / (1 - (c/f)^2).
           ImpactParameters finer         = ip;
           finer.cells_per_contact_radius = static_cast<int>(std::lround(1.5 * ip.cells_per_contact_radius));
-          const auto fine = runner.run({mean_v},
-                                       "discretisation check (" + std::to_string(finer.cells_per_contact_radius) +
-                                         " cells per contact radius)",
-                                       &finer);
+          const auto fine =
+            runner.run({mean_v},
+                       "discretisation check (" + std::to_string(finer.cells_per_contact_radius) +
+                         " cells per contact radius)",
+                       &finer);
           const ProfileMetrics m_fine = profile_metrics(depth, fine[0].sigma_rr_centre_Pa);
-          const double ratio = static_cast<double>(ip.cells_per_contact_radius) / finer.cells_per_contact_radius;
+          const double ratio =
+            static_cast<double>(ip.cells_per_contact_radius) / finer.cells_per_contact_radius;
           if (m_fine.peak_stress_Pa != 0)
             discretisation_error = std::abs(m_mean.peak_stress_Pa - m_fine.peak_stress_Pa) /
                                    std::abs(m_fine.peak_stress_Pa) / (1 - ratio * ratio);

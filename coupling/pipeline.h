@@ -48,5 +48,9 @@ namespace usp::coupling
   /// Node weights W_k of the average over the velocities (sum W_k = 1).
   std::vector<double> node_weights(const std::vector<double> &nodes, const std::vector<double> &velocities);
 
+  /// sum_k W_k profiles[k]: the average of the node profiles with weights W.
+  std::vector<double> combine_profiles(const std::vector<double> &w,
+                                       const std::vector<std::vector<double>> &profiles);
+
   usp::Subcommand pipeline_subcommand();
 } // namespace usp::coupling

@@ -13,17 +13,6 @@ namespace usp::coupling
 {
   namespace
   {
-    std::vector<double> combine(const std::vector<double> &w,
-                                const std::vector<std::vector<double>> &profiles)
-    {
-      std::vector<double> out(profiles.front().size(), 0.0);
-      for (std::size_t k = 0; k < w.size(); ++k)
-        if (w[k] != 0)
-          for (std::size_t j = 0; j < out.size(); ++j)
-            out[j] += w[k] * profiles[k][j];
-      return out;
-    }
-
     double interpolate(const std::vector<double> &nodes, const std::vector<double> &values, double v)
     {
       if (nodes.size() == 1)
@@ -111,7 +100,7 @@ namespace usp::coupling
         m.mean_velocity[c]       = mean;
         m.mean_velocity_error[c] = std::sqrt(var / n);
         m.mean_angle[c]          = angle;
-        m.profiles[c]            = combine(node_weights(nodes.velocity, v), nodes.sigma);
+        m.profiles[c]            = combine_profiles(node_weights(nodes.velocity, v), nodes.sigma);
         const auto metrics       = profile_metrics(nodes.depth, m.profiles[c]);
         m.peak_stress[c]         = metrics.peak_stress_Pa;
         m.compressive_depth[c]   = metrics.compressive_depth_m;
@@ -124,7 +113,8 @@ namespace usp::coupling
                 for (auto &x : resampled)
                   x = v[pick(rng)];
                 peaks.push_back(
-                  profile_metrics(nodes.depth, combine(node_weights(nodes.velocity, resampled), nodes.sigma))
+                  profile_metrics(nodes.depth,
+                                  combine_profiles(node_weights(nodes.velocity, resampled), nodes.sigma))
                     .peak_stress_Pa);
               }
             const double mp = std::accumulate(peaks.begin(), peaks.end(), 0.0) / peaks.size();
