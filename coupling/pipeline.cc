@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <numeric>
@@ -110,17 +111,19 @@ namespace usp::coupling
     struct PipelineParameters
     {
       std::string impacts_file;
-      double tolerance               = 0.03;
-      int initial_nodes              = 5;
-      int maximum_nodes              = 24;
-      int bootstrap_samples          = 200;
-      bool discretisation_check      = true;
-      bool make_plots                = true;
-      bool two_way                   = false;
-      bool resolution_from_tolerance = false;
-      double map_cell_size           = 5e-3;
-      int minimum_impacts_per_cell   = 30;
-      double target_coverage         = 0.98;
+      double tolerance                 = 0.03;
+      int initial_nodes                = 5;
+      int maximum_nodes                = 24;
+      std::string refinement_criterion = "averaged profile";
+      int chamber_replicas             = 1;
+      int bootstrap_samples            = 200;
+      bool discretisation_check        = true;
+      bool make_plots                  = true;
+      bool two_way                     = false;
+      bool resolution_from_tolerance   = false;
+      double map_cell_size             = 5e-3;
+      int minimum_impacts_per_cell     = 30;
+      double target_coverage           = 0.98;
     };
 
     void declare(dealii::ParameterHandler &prm)
@@ -151,6 +154,24 @@ namespace usp::coupling
                         Patterns::Integer(2, 400),
                         "Largest number of impact model runs at velocity nodes (the refinement stops there "
                         "and the run reports the tolerance as not met). Integer in [2, 400].");
+      prm.declare_entry(
+        "Refinement criterion",
+        "averaged profile",
+        Patterns::Selection("averaged profile|every profile"),
+        "Where velocity nodes are added. averaged profile: the interpolation error of each interval "
+        "(sup over depth at its midpoint, relative to the largest |sigma_rr| of all nodes) is "
+        "weighted by the interval's share of the impacts; intervals are bisected, largest "
+        "contribution first, until the sum (the error of the averaged profile, with the halves of a "
+        "checked interval predicted at a quarter of its error) is below Tolerance. every profile: "
+        "every interval holding impacts is bisected until its own error is below Tolerance (the "
+        "profile at every velocity is interpolated within Tolerance; many more runs).");
+      prm.declare_entry(
+        "Chamber replicas",
+        "1",
+        Patterns::Integer(1, 1000),
+        "Independent chamber runs with the seeds seed, seed+1, ...; their sample impacts are pooled "
+        "and the spread of their mean normal velocities is reported. Under mpirun they are shared "
+        "out over the ranks. Integer in [1, 1000].");
       prm.declare_entry("Bootstrap samples",
                         "200",
                         Patterns::Integer(0, 100000),
@@ -227,6 +248,8 @@ namespace usp::coupling
       a.pipeline.tolerance                 = prm.get_double("Tolerance");
       a.pipeline.initial_nodes             = prm.get_integer("Initial nodes");
       a.pipeline.maximum_nodes             = prm.get_integer("Maximum nodes");
+      a.pipeline.refinement_criterion      = prm.get("Refinement criterion");
+      a.pipeline.chamber_replicas          = prm.get_integer("Chamber replicas");
       a.pipeline.bootstrap_samples         = prm.get_integer("Bootstrap samples");
       a.pipeline.discretisation_check      = prm.get_bool("Discretisation check");
       a.pipeline.make_plots                = prm.get_bool("Make plots");
@@ -409,6 +432,11 @@ namespace usp::coupling
                 }
               try
                 {
+                  // Testing hook (docs/user_guide.md): a node above this
+                  // velocity fails as a diverged impact model would.
+                  if (const char *fail = std::getenv("USP_FAIL_IMPACT_ABOVE"))
+                    if (v > std::atof(fail))
+                      throw SolverError(std::string("fault injected by USP_FAIL_IMPACT_ABOVE=") + fail);
                   const ImpactResult r = impact_fe::simulate_impact(q, v, [this](const std::string &line) {
                     folder.log_file_only("    " + line);
                   });
@@ -563,38 +591,99 @@ namespace usp::coupling
   // -----------------------------------------------------------------------
   namespace
   {
-    // Runs the chamber on rank 0 into FOLDER/SUBDIR (or, on --restart,
-    // reuses a finished one there) and returns its sample impacts with a
-    // positive normal velocity, on every rank.
-    ImpactRecord
-      chamber_record(const dynamics::ChamberParameters &chamber, RunContext &ctx, const std::string &subdir)
+    // Runs one chamber into FOLDER/SUBDIR with SEED (or, on --restart,
+    // reuses a finished one there) on the calling rank alone.
+    ImpactRecord run_one_chamber(const dynamics::ChamberParameters &chamber,
+                                 RunContext &ctx,
+                                 const std::string &subdir,
+                                 std::uint64_t seed,
+                                 bool quiet)
     {
       ImpactRecord rec;
-      if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+      const std::string restart = ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/" + subdir;
+      if (!restart.empty() && file_exists(restart + "/impacts.h5") && file_exists(restart + "/summary.json"))
         {
-          const std::string restart = ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/" + subdir;
-          if (!restart.empty() && file_exists(restart + "/impacts.h5") &&
-              file_exists(restart + "/summary.json"))
-            {
-              ctx.folder.log("chamber: reusing " + restart + "/impacts.h5 (restart)");
-              rec = read_impact_record(restart + "/impacts.h5");
-            }
-          else
-            {
-              RunFolder chamber_folder(ctx.folder.path(subdir), ctx.folder.quiet());
-              RunContext sub{chamber_folder, ctx.prm};
-              sub.seed       = ctx.seed;
-              sub.provenance = ctx.provenance;
-              for (const auto &i : run_chamber_stage(chamber, sub).impacts)
-                {
-                  rec.normal_velocity.push_back(i.normal_velocity);
-                  rec.x.push_back(i.x);
-                  rec.y.push_back(i.y);
-                  rec.angle_deg.push_back(i.angle_deg);
-                }
-            }
+          ctx.folder.log("chamber: reusing " + restart + "/impacts.h5 (restart)");
+          return read_impact_record(restart + "/impacts.h5");
         }
-      return share_record(rec);
+      RunFolder chamber_folder(ctx.folder.path(subdir), quiet);
+      RunContext sub{chamber_folder, ctx.prm};
+      sub.seed       = seed;
+      sub.provenance = ctx.provenance;
+      for (const auto &i : run_chamber_stage(chamber, sub).impacts)
+        {
+          rec.normal_velocity.push_back(i.normal_velocity);
+          rec.x.push_back(i.x);
+          rec.y.push_back(i.y);
+          rec.angle_deg.push_back(i.angle_deg);
+        }
+      return rec;
+    }
+
+    // The sample impacts (positive normal velocity) of REPLICAS independent
+    // chamber runs with the seeds seed, seed+1, ..., pooled in replica
+    // order, on every rank. Replica k runs on rank k mod ranks, into
+    // FOLDER/SUBDIR (one replica) or FOLDER/SUBDIR/replica_K. The mean
+    // normal velocity of each replica goes to REPLICA_MEANS if given.
+    ImpactRecord chamber_record(const dynamics::ChamberParameters &chamber,
+                                RunContext &ctx,
+                                const std::string &subdir,
+                                int replicas                       = 1,
+                                std::vector<double> *replica_means = nullptr)
+    {
+      const unsigned rank  = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+      const unsigned ranks = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+      std::vector<ImpactRecord> parts(replicas);
+      std::string failure;
+      for (int k = 0; k < replicas; ++k)
+        if (static_cast<unsigned>(k) % ranks == rank)
+          {
+            char name[32];
+            std::snprintf(name, sizeof(name), "/replica_%03d", k);
+            try
+              {
+                parts[k] = run_one_chamber(chamber,
+                                           ctx,
+                                           replicas == 1 ? subdir : subdir + name,
+                                           ctx.seed + static_cast<std::uint64_t>(k),
+                                           ctx.folder.quiet() || rank != 0);
+              }
+            catch (const std::exception &e)
+              {
+                failure = "chamber replica " + std::to_string(k) + " (seed " + std::to_string(ctx.seed + k) +
+                          "): " + e.what();
+                break;
+              }
+          }
+      for (const auto &f : dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, failure))
+        if (!f.empty())
+          throw SolverError(f);
+      ImpactRecord pooled;
+      if (replica_means)
+        replica_means->clear();
+      for (int k = 0; k < replicas; ++k)
+        {
+          ImpactRecord &r      = parts[k];
+          const unsigned owner = static_cast<unsigned>(k) % ranks;
+          for (auto *v : {&r.normal_velocity, &r.x, &r.y, &r.angle_deg})
+            if (ranks > 1)
+              *v = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, *v, owner);
+          double sum        = 0;
+          std::size_t count = 0;
+          for (std::size_t i = 0; i < r.size(); ++i)
+            if (r.normal_velocity[i] > 0)
+              {
+                pooled.normal_velocity.push_back(r.normal_velocity[i]);
+                pooled.x.push_back(r.x[i]);
+                pooled.y.push_back(r.y[i]);
+                pooled.angle_deg.push_back(r.angle_deg[i]);
+                sum += r.normal_velocity[i];
+                ++count;
+              }
+          if (replica_means)
+            replica_means->push_back(count > 0 ? sum / count : 0.0);
+        }
+      return pooled;
     }
 
     int run_pipeline(RunContext &ctx)
@@ -609,6 +698,7 @@ namespace usp::coupling
 
       // 1. The impact distribution.
       ImpactRecord record;
+      std::vector<double> replica_means;
       std::string impacts_source;
       if (!pp.impacts_file.empty())
         {
@@ -619,8 +709,9 @@ namespace usp::coupling
         }
       else
         {
-          record         = chamber_record(all.chamber, ctx, "chamber");
-          impacts_source = folder.path("chamber/impacts.h5");
+          record = chamber_record(all.chamber, ctx, "chamber", pp.chamber_replicas, &replica_means);
+          impacts_source =
+            folder.path(pp.chamber_replicas == 1 ? "chamber/impacts.h5" : "chamber/replica_*/impacts.h5");
         }
       const std::vector<double> &velocities = record.normal_velocity;
       if (velocities.empty())
@@ -642,6 +733,25 @@ namespace usp::coupling
                     rms_v,
                     v_max);
       folder.log(line);
+      // Replicas: the spread of their mean velocities is the run-to-run
+      // sampling error a single chamber run carries.
+      double replica_std = 0;
+      if (replica_means.size() > 1)
+        {
+          const double m =
+            std::accumulate(replica_means.begin(), replica_means.end(), 0.0) / replica_means.size();
+          for (const double x : replica_means)
+            replica_std += (x - m) * (x - m);
+          replica_std = std::sqrt(replica_std / (replica_means.size() - 1));
+          std::snprintf(line,
+                        sizeof(line),
+                        "pipeline: %zu chamber replicas, mean normal velocity per replica %.4f +- %.4f m/s "
+                        "(standard deviation)",
+                        replica_means.size(),
+                        m,
+                        replica_std);
+          folder.log(line);
+        }
 
       // 2. Nodes: Johnson's yield velocity (zero profile), quantiles, then
       // bisection where the interpolation misses the computed profile.
@@ -755,98 +865,139 @@ namespace usp::coupling
                n;
       };
 
-      // Intervals still to check, as their left node velocity; accepted
-      // intervals keep the error their check measured.
+      // Leaves: the intervals between neighbouring nodes. Each carries an
+      // error of the linear interpolation over it (relative to the largest
+      // |sigma_rr| of all nodes, sup over depth):
+      //   unchecked: bounded by 1 (two profiles within the scale cannot be
+      //              interpolated worse than the scale itself, in practice);
+      //   measured:  e, from the profile computed at its midpoint (criterion
+      //              "every profile": the halves keep e);
+      //   predicted: e/4 for the halves of a checked interval (criterion
+      //              "averaged profile": linear interpolation converges as h^2).
+      // An interval's share of the impacts times its error bounds its
+      // contribution to the error of the averaged profile.
       struct Interval
       {
-        double a, b, error, share;
+        double a, b, error;
+        bool checked; // error measured or predicted from a measured parent
+        double bound; // the error measured on the interval it came from (1: none)
       };
-      std::vector<Interval> accepted;
-      std::vector<std::pair<double, double>> open;
+      const bool averaged_criterion = pp.refinement_criterion == "averaged profile";
+      std::vector<Interval> leaves;
       for (std::size_t k = 0; k + 1 < node_v.size(); ++k)
-        open.emplace_back(node_v[k], node_v[k + 1]);
+        leaves.push_back({node_v[k], node_v[k + 1], 1.0, false, 1.0});
+      auto contribution = [&](const Interval &i) { return share_in(i.a, i.b) * i.error; };
+      auto total_error  = [&]() {
+        double e = 0;
+        for (const auto &i : leaves)
+          e += contribution(i);
+        return e;
+      };
       int runs_at_nodes  = static_cast<int>(initial.size());
       int rounds         = 0;
       bool tolerance_met = true;
-      while (!open.empty())
+      while (true)
         {
-          // Intervals without impacts do not change the average.
-          std::vector<std::pair<double, double>> todo;
-          for (const auto &[a, b] : open)
-            if (share_in(a, b) > 0)
-              todo.emplace_back(a, b);
-            else
-              accepted.push_back({a, b, 0.0, 0.0});
-          open.clear();
-          if (todo.empty())
+          // The intervals to check this round.
+          std::vector<std::size_t> marked;
+          for (std::size_t k = 0; k < leaves.size(); ++k)
+            if (share_in(leaves[k].a, leaves[k].b) > 0 && !leaves[k].checked)
+              marked.push_back(k);
+          if (averaged_criterion)
+            {
+              if (total_error() <= pp.tolerance)
+                break;
+              // Doerfler marking: the largest contributions until the rest
+              // sums to at most half the tolerance.
+              std::vector<std::size_t> order(leaves.size());
+              std::iota(order.begin(), order.end(), 0);
+              std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+                return contribution(leaves[x]) > contribution(leaves[y]);
+              });
+              marked.clear();
+              double rest = total_error();
+              for (const std::size_t k : order)
+                {
+                  if (rest <= pp.tolerance / 2 || contribution(leaves[k]) <= 0)
+                    break;
+                  marked.push_back(k);
+                  rest -= contribution(leaves[k]);
+                }
+            }
+          else
+            std::sort(marked.begin(), marked.end(), [&](std::size_t x, std::size_t y) {
+              return share_in(leaves[x].a, leaves[x].b) > share_in(leaves[y].a, leaves[y].b);
+            });
+          if (marked.empty())
             break;
-          // Largest shares first, within the budget.
-          std::sort(todo.begin(), todo.end(), [&](const auto &x, const auto &y) {
-            return share_in(x.first, x.second) > share_in(y.first, y.second);
-          });
           const int budget = pp.maximum_nodes - runs_at_nodes;
           if (budget <= 0)
             {
               tolerance_met = false;
-              for (const auto &[a, b] : todo)
-                accepted.push_back({a, b, std::numeric_limits<double>::quiet_NaN(), share_in(a, b)});
               break;
             }
-          if (static_cast<int>(todo.size()) > budget)
-            {
-              for (std::size_t i = budget; i < todo.size(); ++i)
-                accepted.push_back({todo[i].first,
-                                    todo[i].second,
-                                    std::numeric_limits<double>::quiet_NaN(),
-                                    share_in(todo[i].first, todo[i].second)});
-              todo.resize(budget);
-              tolerance_met = false;
-            }
+          if (static_cast<int>(marked.size()) > budget)
+            marked.resize(budget);
           std::vector<double> mids;
-          for (const auto &[a, b] : todo)
-            mids.push_back(0.5 * (a + b));
+          for (const std::size_t k : marked)
+            mids.push_back(0.5 * (leaves[k].a + leaves[k].b));
           const auto results = runner.run(mids, "refinement " + std::to_string(++rounds));
           runs_at_nodes += mids.size();
           const double s = scale();
+          std::vector<Interval> halves;
           for (std::size_t i = 0; i < mids.size(); ++i)
             {
-              const auto [a, b]    = todo[i];
-              const std::size_t ka = std::lower_bound(node_v.begin(), node_v.end(), a) - node_v.begin();
+              Interval &leaf       = leaves[marked[i]];
+              const std::size_t ka = std::lower_bound(node_v.begin(), node_v.end(), leaf.a) - node_v.begin();
               const auto &ra = node_r[ka].sigma_rr_centre_Pa, &rb = node_r[ka + 1].sigma_rr_centre_Pa;
               const auto &rm      = results[i].sigma_rr_centre_Pa;
-              const double lambda = (mids[i] - a) / (b - a);
+              const double lambda = (mids[i] - leaf.a) / (leaf.b - leaf.a);
               double e            = 0;
               for (std::size_t j = 0; j < rm.size(); ++j)
                 e = std::max(e, std::abs(rm[j] - ((1 - lambda) * ra[j] + lambda * rb[j])));
               e /= s;
+              const double share        = share_in(leaf.a, leaf.b);
+              const bool bisect_further = !averaged_criterion && e > pp.tolerance;
               std::snprintf(line,
                             sizeof(line),
-                            "  interval [%.4f, %.4f] m/s (%.1f %% of impacts): interpolation error %.2f %%%s",
-                            a,
-                            b,
-                            100 * share_in(a, b),
+                            "  interval [%.4f, %.4f] m/s (%.1f %% of impacts): interpolation error %.2f %% "
+                            "(share x error %.3f %%)%s",
+                            leaf.a,
+                            leaf.b,
+                            100 * share,
                             100 * e,
-                            e > pp.tolerance ? ", bisected" : "");
+                            100 * share * e,
+                            bisect_further ? ", bisected" : "");
               folder.log_file_only(line);
-              if (e > pp.tolerance)
-                {
-                  open.emplace_back(a, mids[i]);
-                  open.emplace_back(mids[i], b);
-                }
-              else
-                {
-                  accepted.push_back({a, mids[i], e, share_in(a, mids[i])});
-                  accepted.push_back({mids[i], b, e, share_in(mids[i], b)});
-                }
+              // The halves: unchecked if the interval failed the pointwise
+              // check, else the measured error (every profile) or its h^2
+              // prediction (averaged profile).
+              const double half_error = bisect_further ? 1.0 : (averaged_criterion ? e / 4 : e);
+              const double half_bound = bisect_further ? 1.0 : e;
+              halves.push_back({mids[i], leaf.b, half_error, !bisect_further, half_bound});
+              leaf.b       = mids[i];
+              leaf.error   = half_error;
+              leaf.checked = !bisect_further;
+              leaf.bound   = half_bound;
             }
+          leaves.insert(leaves.end(), halves.begin(), halves.end());
+          std::sort(leaves.begin(), leaves.end(), [](const Interval &x, const Interval &y) {
+            return x.a < y.a;
+          });
           insert_nodes(mids, results);
         }
+      if (averaged_criterion && total_error() > pp.tolerance)
+        tolerance_met = false;
+      if (!averaged_criterion)
+        for (const auto &l : leaves)
+          if (share_in(l.a, l.b) > 0 && !l.checked)
+            tolerance_met = false;
       // The interpolation error of the average: each impact carries the
-      // error measured on its interval (unchecked intervals: the tolerance
-      // is not known to hold; they count at the full tolerance and flag it).
-      double interpolation_error = 0;
-      for (const auto &i : accepted)
-        interpolation_error += i.share * (std::isnan(i.error) ? std::max(pp.tolerance, 0.1) : i.error);
+      // error of its interval (an unchecked interval counts at 1).
+      const double interpolation_error = total_error();
+      double interpolation_bound       = 0;
+      for (const auto &l : leaves)
+        interpolation_bound += share_in(l.a, l.b) * l.bound;
 
       // 2b. Two-way coupling: the impact model's restitution at the nodes
       // replaces the chamber's law for the sample, and the chamber runs
@@ -864,7 +1015,8 @@ namespace usp::coupling
           coupled.restitution[dynamics::top_surface] = dynamics::RestitutionLaw::table(table_v, table_c);
           folder.log("pipeline: two-way coupling, the chamber again with the sample's restitution from the "
                      "impact model");
-          coupled_velocities = chamber_record(coupled, ctx, "chamber_coupled").normal_velocity;
+          coupled_velocities =
+            chamber_record(coupled, ctx, "chamber_coupled", pp.chamber_replicas).normal_velocity;
           if (coupled_velocities.empty())
             throw SolverError("the chamber with the impact model's restitution recorded no sample impact");
           const double v_max_coupled =
@@ -951,6 +1103,16 @@ namespace usp::coupling
                                      std::min(pp.bootstrap_samples, 50),
                                      ctx.seed);
           const int flagged     = std::accumulate(maps.too_few.begin(), maps.too_few.end(), 0);
+          std::snprintf(
+            line,
+            sizeof(line),
+            "maps: coverage of the sample %.4f painted from the impact points (pixels of %.1f um); "
+            "Avrami's law %.4f over the whole sample, %.4f cell by cell",
+            maps.painted_coverage_total,
+            maps.pixel_size * 1e6,
+            maps.avrami_coverage_total,
+            std::accumulate(maps.coverage.begin(), maps.coverage.end(), 0.0) / maps.coverage.size());
+          folder.log(line);
           if (flagged > 0)
             folder.log(
               "warning: " + std::to_string(flagged) + " of " + std::to_string(maps.too_few.size()) +
@@ -1107,6 +1269,16 @@ namespace usp::coupling
                               nx,
                               "1",
                               "coverage after the record's duration (Avrami, impact-model print diameters)");
+              h5.write_matrix("maps/painted_coverage",
+                              maps.painted_coverage,
+                              ny,
+                              nx,
+                              "1",
+                              "coverage painted from the recorded impact points and the impact model's print "
+                              "diameters (share of covered pixels)");
+              h5.set_attribute("painted_coverage_total", maps.painted_coverage_total);
+              h5.set_attribute("avrami_coverage_total", maps.avrami_coverage_total);
+              h5.set_attribute("painting_pixel_size_m", maps.pixel_size);
               h5.write_matrix("maps/time_to_target_coverage",
                               maps.time_to_coverage,
                               ny,
@@ -1172,7 +1344,11 @@ namespace usp::coupling
             .add("impact_model_runs_reused", runs_reused)
             .add("tolerance", pp.tolerance)
             .add("tolerance_met", tolerance_met)
+            .add("chamber_replicas", pp.chamber_replicas)
+            .add("replica_mean_normal_velocity_std_m_s", replica_std)
+            .add("refinement_criterion", pp.refinement_criterion)
             .add("interpolation_relative_error", interpolation_error)
+            .add("interpolation_relative_error_bound", interpolation_bound)
             .add("sampling_relative_error", sampling_error)
             .add("discretisation_relative_error", discretisation_error)
             .add("estimated_relative_error", estimated_error)
@@ -1214,6 +1390,13 @@ namespace usp::coupling
               add_h("impact_density_per_m2_s", maps.density, all_cells);
               add_h("coverage", maps.coverage, all_cells);
               add_h("time_to_target_coverage_s", maps.time_to_coverage, all_cells);
+              add_h("painted_coverage", maps.painted_coverage, all_cells);
+              s.add("painted_coverage_rate", maps.painted_coverage_total)
+                .add("avrami_coverage_rate", maps.avrami_coverage_total)
+                .add("avrami_cell_coverage_rate",
+                     std::accumulate(maps.coverage.begin(), maps.coverage.end(), 0.0) / maps.coverage.size())
+                .add("painted_vs_avrami_coverage_difference",
+                     maps.painted_coverage_total - maps.avrami_coverage_total);
               add_h("mean_normal_velocity_m_s", maps.mean_velocity, maps.impacts);
               add_h("peak_residual_stress_Pa", maps.peak_stress, maps.impacts);
               add_h("compressive_depth_m", maps.compressive_depth, maps.impacts);
@@ -1241,6 +1424,8 @@ namespace usp::coupling
              << 100 * relative_difference(m_mean.compressive_integral_N_m, m_avg.compressive_integral_N_m)
              << " % on the compressive integral.\n\n"
              << "Error budget of the averaged peak (relative): interpolation " << interpolation_error
+             << " (criterion: " << pp.refinement_criterion << "; bound without the h^2 prediction "
+             << interpolation_bound << ")"
              << ", sampling (2 sigma bootstrap) " << sampling_error << ", discretisation "
              << discretisation_error << "; total " << estimated_error << " against a tolerance of "
              << pp.tolerance << (tolerance_met ? "" : " (node budget exhausted: tolerance not met)")

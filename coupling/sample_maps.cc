@@ -124,7 +124,82 @@ namespace usp::coupling
             m.peak_stress_error[c] = std::sqrt(s / (peaks.size() - 1));
           }
       }
+
+    // Painted against Avrami, with pixels of an eighth of the median print.
+    std::vector<double> diameters(record.size());
+    double printed = 0;
+    for (std::size_t i = 0; i < record.size(); ++i)
+      {
+        diameters[i] = interpolate(nodes.velocity, nodes.print_diameter, record.normal_velocity[i]);
+        printed += M_PI * 0.25 * diameters[i] * diameters[i];
+      }
+    m.avrami_coverage_total    = 1 - std::exp(-printed / (length * width));
+    std::vector<double> sorted = diameters;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
+    const double pixel  = median > 0 ? median / 8 : std::max(length, width) / 1024;
+    m.painted_coverage =
+      paint_coverage(record.x, record.y, diameters, length, width, m.nx, m.ny, pixel, &m.pixel_size);
+    m.painted_coverage_total = m.painted_coverage.back();
+    m.painted_coverage.pop_back();
     return m;
+  }
+
+  std::vector<double> paint_coverage(const std::vector<double> &x,
+                                     const std::vector<double> &y,
+                                     const std::vector<double> &d,
+                                     double length,
+                                     double width,
+                                     std::size_t nx,
+                                     std::size_t ny,
+                                     double pixel,
+                                     double *pixel_used)
+  {
+    const std::size_t px =
+      std::clamp<std::size_t>(static_cast<std::size_t>(std::ceil(length / pixel)), nx, 4096);
+    const std::size_t py =
+      std::clamp<std::size_t>(static_cast<std::size_t>(std::ceil(width / pixel)), ny, 4096);
+    const double hx = length / px, hy = width / py;
+    if (pixel_used)
+      *pixel_used = std::max(hx, hy);
+    std::vector<unsigned char> covered(px * py, 0);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      {
+        const double r = 0.5 * d[i];
+        if (!(r > 0))
+          continue;
+        // Pixel centres (j + 1/2) h inside the disc.
+        const long j0 = std::max(0L, static_cast<long>(std::floor((y[i] - r) / hy - 0.5)));
+        const long j1 =
+          std::min(static_cast<long>(py) - 1, static_cast<long>(std::ceil((y[i] + r) / hy - 0.5)));
+        for (long j = j0; j <= j1; ++j)
+          {
+            const double dy = (j + 0.5) * hy - y[i];
+            if (std::abs(dy) > r)
+              continue;
+            const double half = std::sqrt(r * r - dy * dy);
+            const long k0     = std::max(0L, static_cast<long>(std::ceil((x[i] - half) / hx - 0.5)));
+            const long k1 =
+              std::min(static_cast<long>(px) - 1, static_cast<long>(std::floor((x[i] + half) / hx - 0.5)));
+            for (long k = k0; k <= k1; ++k)
+              covered[j * px + k] = 1;
+          }
+      }
+    std::vector<double> share(nx * ny + 1, 0.0), count(nx * ny, 0.0);
+    double total = 0;
+    for (std::size_t j = 0; j < py; ++j)
+      for (std::size_t k = 0; k < px; ++k)
+        {
+          const std::size_t cx = std::min(nx - 1, static_cast<std::size_t>((k + 0.5) * hx / (length / nx)));
+          const std::size_t cy = std::min(ny - 1, static_cast<std::size_t>((j + 0.5) * hy / (width / ny)));
+          count[cy * nx + cx] += 1;
+          share[cy * nx + cx] += covered[j * px + k];
+          total += covered[j * px + k];
+        }
+    for (std::size_t c = 0; c < nx * ny; ++c)
+      share[c] = count[c] > 0 ? share[c] / count[c] : 0.0;
+    share.back() = total / (px * py);
+    return share;
   }
 
   Heterogeneity heterogeneity(const std::vector<double> &map, const std::vector<double> &impacts)

@@ -18,6 +18,15 @@
 // carries its standard error s/sqrt(N_c), its peak stress a bootstrap
 // standard deviation over its own impacts; cells with fewer than the set
 // minimum of impacts are flagged.
+//
+// The Avrami coverage assumes independent prints placed uniformly at
+// random. It is checked against the coverage painted from the record
+// itself: every impact's print (a disc of the impact model's diameter at
+// its normal velocity, centred on its recorded point) is drawn on a pixel
+// grid of the sample, and the covered share of each cell's pixels is
+// counted. The two agree where the impacts are uniform; clustering or a
+// correlated stream of impacts (a shot hitting the same spot) makes the
+// painted coverage the smaller.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -52,6 +61,11 @@ namespace usp::coupling
     std::vector<std::vector<double>> profiles; // per cell
     std::vector<int> too_few;                  // 1 where the cell holds fewer than the minimum
     double target_coverage = 0.98;
+    // Painted coverage (see above): per cell, and over the whole sample
+    // beside the whole-sample Avrami estimate 1 - exp(-sum_i pi a_i^2 / S).
+    std::vector<double> painted_coverage;
+    double painted_coverage_total = 0, avrami_coverage_total = 0;
+    double pixel_size = 0; // m
   };
 
   /// Maps over the sample [0, length] x [0, width] (m) for impacts recorded
@@ -66,6 +80,20 @@ namespace usp::coupling
                                  double target_coverage,
                                  int bootstrap_samples,
                                  std::uint64_t seed);
+
+  /// Share of the pixels of [0, length] x [0, width] inside at least one
+  /// disc (centres x, y, diameters d, m), per cell of nx x ny cells
+  /// (row-major) and, in the last entry, over the whole sample. Pixels of
+  /// about `pixel` m (at most 4096 along each side).
+  std::vector<double> paint_coverage(const std::vector<double> &x,
+                                     const std::vector<double> &y,
+                                     const std::vector<double> &d,
+                                     double length,
+                                     double width,
+                                     std::size_t nx,
+                                     std::size_t ny,
+                                     double pixel,
+                                     double *pixel_used = nullptr);
 
   /// max/min and coefficient of variation of a map over the cells that hold
   /// at least one impact.

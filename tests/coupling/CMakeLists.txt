@@ -31,7 +31,22 @@ if(USP_MPIEXEC)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.cmake)
   set_tests_properties(pipeline.mpi_two_ranks PROPERTIES LABELS pipeline TIMEOUT 900
     FIXTURES_REQUIRED pipeline_run PROCESSORS 2)
+  # Chamber replicas shared over 2 ranks give the serial result.
+  add_test(NAME pipeline.chamber_replicas
+    COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DMPIEXEC=${USP_MPIEXEC}
+      -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+      -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replicas
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_replicas.cmake)
+  set_tests_properties(pipeline.chamber_replicas PROPERTIES LABELS pipeline TIMEOUT 900
+    FIXTURES_REQUIRED pipeline_run PROCESSORS 2)
 endif()
+
+# A node that fails: named, finished nodes kept, --restart resumes.
+add_test(NAME pipeline.failing_node
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/failing_node
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_failing_node.cmake)
+set_tests_properties(pipeline.failing_node PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
 
 add_test(NAME pipeline.two_way
   COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm

@@ -1,6 +1,7 @@
 // The pipeline's arithmetic: profile measures, hat-function weights.
 #include <cmath>
 #include <gtest/gtest.h>
+#include <random>
 
 #include "coupling/pipeline.h"
 
@@ -177,4 +178,44 @@ TEST(SampleMaps, CellAveragesAddBackToTheWholeSampleAverage)
   for (std::size_t c = 0; c < m.coverage.size(); ++c)
     mean_cov += m.coverage[c] / m.coverage.size();
   EXPECT_NEAR(mean_cov, 1 - std::exp(-printed / (L * B)), 0.03);
+}
+
+TEST(PaintedCoverage, UniformPrintsFollowAvramiClusteredOnesDoNot)
+{
+  // Uniform random centres, constant print radius a, N pi a^2 / S = 1:
+  // the painted share must be 1 - exp(-1) = 0.632 (edge strips of width a
+  // lose a few tenths of a per cent; pixels of a/4).
+  const double L = 0.05, B = 0.05, d = 0.4e-3, a = d / 2;
+  const std::size_t N = static_cast<std::size_t>(std::round(L * B / (M_PI * a * a)));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> ux(0, L), uy(0, B);
+  std::vector<double> x(N), y(N), dd(N, d);
+  for (std::size_t i = 0; i < N; ++i)
+    {
+      x[i] = ux(rng);
+      y[i] = uy(rng);
+    }
+  double pixel     = 0;
+  const auto share = paint_coverage(x, y, dd, L, B, 5, 5, a / 4, &pixel);
+  EXPECT_NEAR(pixel, a / 4, 0.05 * a);
+  EXPECT_NEAR(share.back(), 1 - std::exp(-1.0), 0.01);
+  double mean_of_cells = 0;
+  for (std::size_t c = 0; c + 1 < share.size(); ++c)
+    mean_of_cells += share[c] / 25;
+  EXPECT_NEAR(mean_of_cells, share.back(), 1e-12); // equal cells
+  for (std::size_t c = 0; c + 1 < share.size(); ++c)
+    EXPECT_NEAR(share[c], 1 - std::exp(-1.0), 0.05); // about 800 prints per cell
+
+  // One print: its area on the pixel grid.
+  const auto one = paint_coverage({0.02}, {0.03}, {2e-3}, L, B, 1, 1, 1e-4);
+  EXPECT_NEAR(one.back(), M_PI * 1e-6 / (L * B), 0.02 * M_PI * 1e-6 / (L * B));
+
+  // All prints on one spot: the painted coverage is one print, far below
+  // Avrami's 0.632 for the same printed area.
+  const std::vector<double> px(N, 0.025), py(N, 0.025);
+  const auto clustered = paint_coverage(px, py, dd, L, B, 5, 5, a / 4);
+  EXPECT_LT(clustered.back(), 1e-4);
+  // A print straddling the edge is clipped to the sample.
+  const auto edge = paint_coverage({0.0}, {0.025}, {2e-3}, L, B, 1, 1, 1e-4);
+  EXPECT_NEAR(edge.back(), 0.5 * M_PI * 1e-6 / (L * B), 0.03 * M_PI * 1e-6 / (L * B));
 }
