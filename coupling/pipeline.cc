@@ -116,6 +116,7 @@ namespace usp::coupling
       int maximum_nodes                = 24;
       std::string refinement_criterion = "averaged profile";
       int chamber_replicas             = 1;
+      bool inertia_check               = true;
       int bootstrap_samples            = 200;
       bool discretisation_check        = true;
       bool make_plots                  = true;
@@ -165,6 +166,14 @@ namespace usp::coupling
         "checked interval predicted at a quarter of its error) is below Tolerance. every profile: "
         "every interval holding impacts is bisected until its own error is below Tolerance (the "
         "profile at every velocity is interpolated within Tolerance; many more runs).");
+      prm.declare_entry(
+        "Target inertia check",
+        "true",
+        Patterns::Bool(),
+        "With the quasi-static target (Impact/Time stepping/Target inertia = false): run the fastest "
+        "node once more with the dynamic (Newmark) target and compare the peak residual stress. "
+        "Within Tolerance/3 the quasi-static target is kept and the difference enters the error "
+        "budget; beyond it, every node is recomputed with the dynamic target and the run says so.");
       prm.declare_entry(
         "Chamber replicas",
         "1",
@@ -250,6 +259,7 @@ namespace usp::coupling
       a.pipeline.maximum_nodes             = prm.get_integer("Maximum nodes");
       a.pipeline.refinement_criterion      = prm.get("Refinement criterion");
       a.pipeline.chamber_replicas          = prm.get_integer("Chamber replicas");
+      a.pipeline.inertia_check             = prm.get_bool("Target inertia check");
       a.pipeline.bootstrap_samples         = prm.get_integer("Bootstrap samples");
       a.pipeline.discretisation_check      = prm.get_bool("Discretisation check");
       a.pipeline.make_plots                = prm.get_bool("Make plots");
@@ -316,7 +326,7 @@ namespace usp::coupling
         << p.fine_zone_radius << ' ' << p.fine_zone_depth << ' ' << p.cells_per_contact_radius << ' '
         << p.grading_ratio << ' ' << p.refinement_level << ' ' << p.fe_degree << ' '
         << p.steps_per_contact_time << ' ' << p.newton_tolerance << ' ' << p.profile_depth_m << ' '
-        << p.profile_points;
+        << p.profile_points << ' ' << p.dynamic_target;
       return s.str();
     }
 
@@ -999,6 +1009,53 @@ namespace usp::coupling
       for (const auto &l : leaves)
         interpolation_bound += share_in(l.a, l.b) * l.bound;
 
+      // 2a. The quasi-static target, checked where inertia matters most:
+      // the fastest node (shortest contact, largest strain rate).
+      double inertia_error = std::numeric_limits<double>::quiet_NaN();
+      std::string target_choice =
+        ip.dynamic_target ? "dynamic (set in Impact/Time stepping)" : "quasi-static";
+      if (pp.inertia_check && !ip.dynamic_target)
+        {
+          ImpactParameters dynamic  = ip;
+          dynamic.dynamic_target    = true;
+          const ImpactResult &quasi = node_r.back();
+          const ImpactResult check =
+            runner.run({node_v.back()}, "inertia check (dynamic target)", &dynamic).front();
+          inertia_error                   = check.peak_residual_stress_Pa != 0
+                                              ? std::abs(quasi.peak_residual_stress_Pa - check.peak_residual_stress_Pa) /
+                                std::abs(check.peak_residual_stress_Pa)
+                                              : 0.0;
+          const double restitution_change = std::abs(quasi.restitution - check.restitution);
+          const bool keep                 = inertia_error <= pp.tolerance / 3;
+          std::snprintf(
+            line,
+            sizeof(line),
+            "pipeline: target inertia at V = %.4f m/s changes the peak by %.2f %% and the restitution "
+            "by %.4f: %s",
+            node_v.back(),
+            100 * inertia_error,
+            restitution_change,
+            keep ? "the quasi-static target is kept (within Tolerance/3)"
+                 : "beyond Tolerance/3, every node is recomputed with the dynamic target");
+          folder.log(line);
+          if (keep)
+            target_choice = "quasi-static (dynamic check at the fastest node within Tolerance/3)";
+          else
+            {
+              ip.dynamic_target = true;
+              target_choice     = "dynamic (the quasi-static target missed Tolerance/3 at the fastest node)";
+              std::vector<double> computed_v;
+              for (std::size_t k = 0; k < node_v.size(); ++k)
+                if (node_v[k] != v_yield) // the elastic node is not a run
+                  computed_v.push_back(node_v[k]);
+              const auto redone = runner.run(computed_v, "dynamic target");
+              for (std::size_t k = 0, j = 0; k < node_v.size(); ++k)
+                if (j < computed_v.size() && node_v[k] == computed_v[j])
+                  node_r[k] = redone[j++];
+              inertia_error = 0; // the nodes are now dynamic
+            }
+        }
+
       // 2b. Two-way coupling: the impact model's restitution at the nodes
       // replaces the chamber's law for the sample, and the chamber runs
       // once more with it. The node profiles are reused; a node is added if
@@ -1146,7 +1203,8 @@ namespace usp::coupling
                                    std::abs(m_fine.peak_stress_Pa) / (1 - ratio * ratio);
         }
       const double estimated_error = interpolation_error + sampling_error +
-                                     (std::isnan(discretisation_error) ? 0.0 : discretisation_error);
+                                     (std::isnan(discretisation_error) ? 0.0 : discretisation_error) +
+                                     (std::isnan(inertia_error) ? 0.0 : inertia_error);
       auto relative_difference = [](double a, double b) { return b != 0 ? (a - b) / std::abs(b) : 0.0; };
 
       // 5. Records.
@@ -1351,6 +1409,8 @@ namespace usp::coupling
             .add("interpolation_relative_error_bound", interpolation_bound)
             .add("sampling_relative_error", sampling_error)
             .add("discretisation_relative_error", discretisation_error)
+            .add("target_model", target_choice)
+            .add("target_inertia_relative_error", inertia_error)
             .add("estimated_relative_error", estimated_error)
             .add("wall_time_s", wall)
             .add("mpi_ranks", static_cast<long long>(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)))
@@ -1427,9 +1487,10 @@ namespace usp::coupling
              << " (criterion: " << pp.refinement_criterion << "; bound without the h^2 prediction "
              << interpolation_bound << ")"
              << ", sampling (2 sigma bootstrap) " << sampling_error << ", discretisation "
-             << discretisation_error << "; total " << estimated_error << " against a tolerance of "
-             << pp.tolerance << (tolerance_met ? "" : " (node budget exhausted: tolerance not met)")
-             << ".\n\n"
+             << discretisation_error << ", quasi-static target " << inertia_error << "; total "
+             << estimated_error << " against a tolerance of " << pp.tolerance
+             << (tolerance_met ? "" : " (node budget exhausted: tolerance not met)") << ".\n\n"
+             << "Target: " << target_choice << "; impact mesh: " << resolution_choice << ".\n\n"
              << "Cost: " << runs_computed << " impact model runs (" << runs_reused << " reused), "
              << node_v.size() << " velocity nodes, " << wall << " s wall time.\n";
           if (pp.two_way)

@@ -52,3 +52,10 @@ add_test(NAME pipeline.two_way
   COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/two_way -P ${CMAKE_CURRENT_SOURCE_DIR}/check_two_way.cmake)
 set_tests_properties(pipeline.two_way PROPERTIES LABELS pipeline TIMEOUT 900)
+
+# The quasi-static target kept or abandoned by its inertia check.
+add_test(NAME pipeline.inertia_switch
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/inertia_switch
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_inertia_switch.cmake)
+set_tests_properties(pipeline.inertia_switch PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)

@@ -1,0 +1,30 @@
+# The quasi-static target is checked at the fastest node. On the test scene
+# it is 1.3 % off the dynamic target there: kept at Tolerance 0.1 (the
+# end-to-end run, the reference), abandoned at Tolerance 0.01, where every
+# node must be recomputed with the dynamic target and the run must say so.
+file(REMOVE_RECURSE ${OUT})
+execute_process(COMMAND ${USP} pipeline ${PRM} --set "Pipeline/Tolerance=0.01" -o ${OUT} --quiet
+  RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "run failed (${rc}): ${err}")
+endif()
+file(READ ${OUT}/summary.json new)
+file(READ ${REFERENCE}/summary.json ref)
+string(JSON kept GET "${ref}" target_model)
+string(JSON e_ref GET "${ref}" target_inertia_relative_error)
+if(NOT kept MATCHES "^quasi-static" OR e_ref GREATER 0.0333 OR NOT e_ref GREATER 0)
+  message(FATAL_ERROR "reference: target '${kept}', inertia error ${e_ref}: expected quasi-static, in (0, 1/30]")
+endif()
+string(JSON chosen GET "${new}" target_model)
+if(NOT chosen MATCHES "^dynamic")
+  message(FATAL_ERROR "at Tolerance 0.01 the target stayed '${chosen}' though the check found ${e_ref}")
+endif()
+file(READ ${OUT}/log.txt log)
+string(REGEX MATCHALL "dynamic target: V = " redone "${log}")
+list(LENGTH redone n_redone)
+string(JSON nodes GET "${new}" velocity_nodes)
+math(EXPR expected "${nodes} - 1")
+if(NOT n_redone EQUAL expected)
+  message(FATAL_ERROR "${n_redone} nodes recomputed with the dynamic target, expected ${expected} (all but the elastic one)")
+endif()
+message(STATUS "inertia check ${e_ref}: kept at tolerance 0.1, switched at 0.01 (${n_redone} nodes redone)")
