@@ -97,6 +97,7 @@ add_subdirectory(common)
 add_subdirectory(dynamics)
 add_subdirectory(impact_fe)
 add_subdirectory(coupling)
+add_subdirectory(measure)
 add_subdirectory(app)
 
 enable_testing()

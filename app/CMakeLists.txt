@@ -6,6 +6,8 @@ target_compile_options(usp_cli PRIVATE ${USP_WARNINGS})
 
 add_executable(usp main.cc)
 target_link_libraries(usp PRIVATE usp_cli usp_coupling usp_impact_fe)
+target_link_libraries(usp PRIVATE usp_impact_3d)
+target_link_libraries(usp PRIVATE usp_measure)
 usp_deal_ii_target(usp)
 target_compile_options(usp PRIVATE ${USP_WARNINGS})
 # build/usp: the one executable, where the README says it is.

@@ -6,6 +6,8 @@
 #include "coupling/chamber_stage.h"
 #include "coupling/pipeline.h"
 #include "impact_fe/impact_command.h"
+#include "impact_fe/three_d/impact_3d_command.h"
+#include "measure/measure_command.h"
 
 int main(int argc, char **argv)
 {
@@ -14,5 +16,7 @@ int main(int argc, char **argv)
                                     argv,
                                     {usp::coupling::chamber_subcommand(),
                                      usp::impact_fe::impact_subcommand(),
-                                     usp::coupling::pipeline_subcommand()});
+                                     usp::impact_fe::three_d::impact_3d_subcommand(),
+                                     usp::coupling::pipeline_subcommand(),
+                                     usp::measure::measure_subcommand()});
 }

@@ -36,6 +36,24 @@ namespace usp
   /// One `usp` subcommand. The framework (app/) handles the options common
   /// to all of them: FILE, --set, --seed, -o, --validate, --print-parameters,
   /// --test-output, --restart; writes original.prm, parameters.prm/.json.
+  /// Enters a subsection of PRM and leaves it on every exit (a throwing
+  /// parse does not leave the handler inside it).
+  struct ParameterSection
+  {
+    dealii::ParameterHandler &prm;
+    ParameterSection(dealii::ParameterHandler &p, const std::string &name)
+        : prm(p)
+    {
+      prm.enter_subsection(name);
+    }
+    ~ParameterSection()
+    {
+      prm.leave_subsection();
+    }
+    ParameterSection(const ParameterSection &) = delete;
+    ParameterSection &operator=(const ParameterSection &) = delete;
+  };
+
   struct RunContext
   {
     RunContext(RunFolder &folder, dealii::ParameterHandler &prm)

@@ -29,21 +29,7 @@ namespace usp::coupling
     using dealii::Patterns::List;
     using dealii::Patterns::Selection;
 
-    // Leaves the subsection on every exit, so a throwing parse does not
-    // leave the handler inside it.
-    struct Section
-    {
-      dealii::ParameterHandler &prm;
-      Section(dealii::ParameterHandler &p, const std::string &name)
-          : prm(p)
-      {
-        prm.enter_subsection(name);
-      }
-      ~Section()
-      {
-        prm.leave_subsection();
-      }
-    };
+    using Section = usp::ParameterSection;
 
     const char *surface_name[dynamics::n_surfaces] = {"shot", "wall", "top", "bot"};
     const char *surface_doc[dynamics::n_surfaces]  = {"shot-shot contacts",
@@ -233,6 +219,13 @@ namespace usp::coupling
         Double(0, 1e6),
         "Simulated time between two checkpoints (checkpoint.bin, the whole state; `usp chamber "
         "--restart DIR` continues from it), s (0 to 1e6; 0: none).");
+      prm.declare_entry("Record all events",
+                        "false",
+                        Bool(),
+                        "Also write every contact event (shot-shot, wall, sample, sonotrode) to impacts.h5, "
+                        "series events/record/*: time, surface, face, shot ids, normal relative velocity "
+                        "before and after; extended and flushed with the impacts; after a restart only the "
+                        "events from the restart on (true|false).");
     }
   }
 
@@ -324,6 +317,7 @@ namespace usp::coupling
       p.make_plots          = prm.get_bool("Make plots");
       p.flush_interval      = prm.get_double("Flush interval");
       p.checkpoint_interval = prm.get_double("Checkpoint interval");
+      p.record_all_events   = prm.get_bool("Record all events");
     }
 
     // Combinations.
@@ -462,6 +456,28 @@ namespace usp::coupling
     for (const auto &s : series)
       h5.create_series(s[0], s[1], s[2]);
     h5.create_series("impacts/shot", "1", "id of the ball", true);
+    if (prm.record_all_events)
+      {
+        sim->set_record_events(true);
+        h5.create_series("events/record/time", "s", "time of the contact event");
+        h5.create_series("events/record/surface",
+                         "1",
+                         "0 shot-shot, 1 side wall, 2 sample (TOP), 3 sonotrode (BOT)",
+                         true);
+        h5.create_series("events/record/face",
+                         "1",
+                         "side wall: 0 x = 0, 1 x = L, 2 y = 0, 3 y = B; else 0",
+                         true);
+        h5.create_series("events/record/shot", "1", "id of the ball", true);
+        h5.create_series("events/record/partner", "1", "id of the other ball (shot-shot), else -1", true);
+        h5.create_series("events/record/normal_velocity_before",
+                         "m/s",
+                         "(v_ball - v_partner) . n before, n from the ball to the partner or out through "
+                         "the surface, sonotrode velocity subtracted (> 0: approaching)");
+        h5.create_series("events/record/normal_velocity_after",
+                         "m/s",
+                         "the same after the contact (< 0: receding)");
+      }
 
     ChamberStageResult result;
     std::size_t drained = 0;
@@ -485,6 +501,17 @@ namespace usp::coupling
             h5.append(series[k][0], values[k]);
           h5.append("impacts/shot", static_cast<std::int64_t>(i.shot));
         }
+      for (const auto &e : sim->event_record())
+        {
+          h5.append("events/record/time", e.time);
+          h5.append("events/record/surface", static_cast<std::int64_t>(e.surface));
+          h5.append("events/record/face", static_cast<std::int64_t>(e.face));
+          h5.append("events/record/shot", static_cast<std::int64_t>(e.shot));
+          h5.append("events/record/partner", e.partner);
+          h5.append("events/record/normal_velocity_before", e.normal_velocity_before);
+          h5.append("events/record/normal_velocity_after", e.normal_velocity_after);
+        }
+      sim->clear_event_record();
       h5.flush();
     };
 

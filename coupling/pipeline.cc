@@ -117,6 +117,7 @@ namespace usp::coupling
       std::string refinement_criterion = "averaged profile";
       int chamber_replicas             = 1;
       bool inertia_check               = true;
+      bool print_average_profile       = true;
       int bootstrap_samples            = 200;
       bool discretisation_check        = true;
       bool make_plots                  = true;
@@ -166,6 +167,14 @@ namespace usp::coupling
         "checked interval predicted at a quarter of its error) is below Tolerance. every profile: "
         "every interval holding impacts is bisected until its own error is below Tolerance (the "
         "profile at every velocity is interpolated within Tolerance; many more runs).");
+      prm.declare_entry(
+        "Stress profile",
+        "print average",
+        Patterns::Selection("print average|centre"),
+        "Which residual stress profile of an impact is averaged, refined and compared: print "
+        "average (sigma_rr averaged over the print radius at each depth, what an X-ray measurement "
+        "over the peened area sees; it converges fastest with the mesh) or centre (on the axis under "
+        "the print centre). pipeline.h5 holds both.");
       prm.declare_entry(
         "Target inertia check",
         "true",
@@ -260,6 +269,7 @@ namespace usp::coupling
       a.pipeline.refinement_criterion      = prm.get("Refinement criterion");
       a.pipeline.chamber_replicas          = prm.get_integer("Chamber replicas");
       a.pipeline.inertia_check             = prm.get_bool("Target inertia check");
+      a.pipeline.print_average_profile     = prm.get("Stress profile") == "print average";
       a.pipeline.bootstrap_samples         = prm.get_integer("Bootstrap samples");
       a.pipeline.discretisation_check      = prm.get_bool("Discretisation check");
       a.pipeline.make_plots                = prm.get_bool("Make plots");
@@ -767,6 +777,12 @@ namespace usp::coupling
       // bisection where the interpolation misses the computed profile.
       const double v_yield = impact_fe::johnson_yield_velocity(ip);
       NodeRunner runner(folder, ip, ctx.restart_dir);
+      // The profile that is averaged (Pipeline/Stress profile).
+      const auto profile_of = [&pp](const ImpactResult &r) -> const std::vector<double> & {
+        return pp.print_average_profile ? r.sigma_rr_print_average_Pa : r.sigma_rr_centre_Pa;
+      };
+      const std::string profile_name = pp.print_average_profile ? "print average" : "centre";
+      const std::string profile_set = pp.print_average_profile ? "sigma_rr_print_average" : "sigma_rr_centre";
 
       // The cheapest impact mesh that meets the tolerance: at the mean
       // velocity, the cells per contact radius climb a ladder until the
@@ -865,7 +881,7 @@ namespace usp::coupling
       auto scale = [&]() {
         double s = 0;
         for (const auto &r : node_r)
-          for (const double x : r.sigma_rr_centre_Pa)
+          for (const double x : profile_of(r))
             s = std::max(s, std::abs(x));
         return s > 0 ? s : 1.0;
       };
@@ -959,8 +975,8 @@ namespace usp::coupling
             {
               Interval &leaf       = leaves[marked[i]];
               const std::size_t ka = std::lower_bound(node_v.begin(), node_v.end(), leaf.a) - node_v.begin();
-              const auto &ra = node_r[ka].sigma_rr_centre_Pa, &rb = node_r[ka + 1].sigma_rr_centre_Pa;
-              const auto &rm      = results[i].sigma_rr_centre_Pa;
+              const auto &ra = profile_of(node_r[ka]), &rb = profile_of(node_r[ka + 1]);
+              const auto &rm      = profile_of(results[i]);
               const double lambda = (mids[i] - leaf.a) / (leaf.b - leaf.a);
               double e            = 0;
               for (std::size_t j = 0; j < rm.size(); ++j)
@@ -1084,9 +1100,10 @@ namespace usp::coupling
 
       // 3. The average over the impacts and its bootstrap band.
       const std::vector<double> depth = node_r.front().depth_m;
-      std::vector<std::vector<double>> prr, pzz, pavg, ppeeq;
+      std::vector<std::vector<double>> prr, pzz, pavg, ppeeq, psel;
       for (const auto &r : node_r)
         {
+          psel.push_back(profile_of(r));
           prr.push_back(r.sigma_rr_centre_Pa);
           pzz.push_back(r.sigma_zz_centre_Pa);
           pavg.push_back(r.sigma_rr_print_average_Pa);
@@ -1097,13 +1114,14 @@ namespace usp::coupling
                                 avg_zz    = combine_profiles(weights, pzz),
                                 avg_print = combine_profiles(weights, pavg),
                                 avg_peeq  = combine_profiles(weights, ppeeq);
-      const ProfileMetrics m_avg          = profile_metrics(depth, avg_rr);
+      const std::vector<double> &avg_sel  = pp.print_average_profile ? avg_print : avg_rr;
+      const ProfileMetrics m_avg          = profile_metrics(depth, avg_sel);
       std::vector<double> coupled_rr;
       ProfileMetrics m_coupled;
       double coupled_mean_v = 0;
       if (pp.two_way)
         {
-          coupled_rr     = combine_profiles(node_weights(node_v, coupled_velocities), prr);
+          coupled_rr     = combine_profiles(node_weights(node_v, coupled_velocities), psel);
           m_coupled      = profile_metrics(depth, coupled_rr);
           coupled_mean_v = std::accumulate(coupled_velocities.begin(), coupled_velocities.end(), 0.0) /
                            coupled_velocities.size();
@@ -1122,7 +1140,7 @@ namespace usp::coupling
             {
               for (auto &v : resampled)
                 v = velocities[pick(rng)];
-              const auto profile = combine_profiles(node_weights(node_v, resampled), prr);
+              const auto profile = combine_profiles(node_weights(node_v, resampled), psel);
               for (std::size_t j = 0; j < depth.size(); ++j)
                 samples[j].push_back(profile[j]);
               peaks.push_back(profile_metrics(depth, profile).peak_stress_Pa);
@@ -1145,7 +1163,7 @@ namespace usp::coupling
       const bool with_maps = pp.map_cell_size > 0;
       if (with_maps)
         {
-          NodeTable table{node_v, prr, {}, depth};
+          NodeTable table{node_v, psel, {}, depth};
           for (const auto &r : node_r)
             table.print_diameter.push_back(r.print_diameter_m);
           const double duration = all.chamber.end_time - all.chamber.warm_up_time;
@@ -1180,8 +1198,8 @@ namespace usp::coupling
 
       // 4. The nominal single-velocity models (computed, not interpolated).
       const auto nominal          = runner.run({mean_v, rms_v}, "nominal");
-      const ProfileMetrics m_mean = profile_metrics(depth, nominal[0].sigma_rr_centre_Pa);
-      const ProfileMetrics m_rms  = profile_metrics(depth, nominal[1].sigma_rr_centre_Pa);
+      const ProfileMetrics m_mean = profile_metrics(depth, profile_of(nominal[0]));
+      const ProfileMetrics m_rms  = profile_metrics(depth, profile_of(nominal[1]));
 
       if (pp.discretisation_check && !pp.resolution_from_tolerance)
         {
@@ -1195,7 +1213,7 @@ namespace usp::coupling
                        "discretisation check (" + std::to_string(finer.cells_per_contact_radius) +
                          " cells per contact radius)",
                        &finer);
-          const ProfileMetrics m_fine = profile_metrics(depth, fine[0].sigma_rr_centre_Pa);
+          const ProfileMetrics m_fine = profile_metrics(depth, profile_of(fine[0]));
           const double ratio =
             static_cast<double>(ip.cells_per_contact_radius) / finer.cells_per_contact_radius;
           if (m_fine.peak_stress_Pa != 0)
@@ -1222,11 +1240,13 @@ namespace usp::coupling
                    "m/s",
                    "normal impact velocity of every sample impact");
           h5.write("nodes/velocity", node_v, "m/s", "velocity nodes of the impact model, increasing");
-          h5.write(
-            "nodes/weight",
-            weights,
-            "1",
-            "W_k: averaged profile = sum_k W_k * nodes/sigma_rr_centre[k] (hat functions in velocity)");
+          h5.write("nodes/weight",
+                   weights,
+                   "1",
+                   "W_k: averaged profile = sum_k W_k * nodes/<profile>[k], for every node profile (hat "
+                   "functions in velocity)");
+          h5.set_attribute("stress_profile", profile_name);
+          h5.set_attribute("averaged_profile_dataset", "averaged/" + profile_set);
           std::vector<double> flat_rr, flat_zz, flat_avg, flat_peeq, restitution, print_d, node_time;
           for (std::size_t k = 0; k < node_r.size(); ++k)
             {
@@ -1271,8 +1291,22 @@ namespace usp::coupling
                    avg_peeq,
                    "1",
                    "impact-averaged equivalent plastic strain on the axis");
-          h5.write("averaged/sigma_rr_centre_band_low", band_low, "Pa", "bootstrap 2.5 % quantile");
-          h5.write("averaged/sigma_rr_centre_band_high", band_high, "Pa", "bootstrap 97.5 % quantile");
+          h5.write("averaged/band_low",
+                   band_low,
+                   "Pa",
+                   "bootstrap 2.5 % quantile of averaged/" + profile_set);
+          h5.write("averaged/band_high",
+                   band_high,
+                   "Pa",
+                   "bootstrap 97.5 % quantile of averaged/" + profile_set);
+          h5.write("mean_velocity/sigma_rr_print_average",
+                   nominal[0].sigma_rr_print_average_Pa,
+                   "Pa",
+                   "residual sigma_rr averaged over the print, one impact at the mean normal velocity");
+          h5.write("rms_velocity/sigma_rr_print_average",
+                   nominal[1].sigma_rr_print_average_Pa,
+                   "Pa",
+                   "residual sigma_rr averaged over the print, one impact at the rms normal velocity");
           h5.write("mean_velocity/sigma_rr_centre",
                    nominal[0].sigma_rr_centre_Pa,
                    "Pa",
@@ -1292,10 +1326,10 @@ namespace usp::coupling
                        coupled_velocities,
                        "m/s",
                        "sample impacts of the chamber run with the impact model's restitution");
-              h5.write("two_way/sigma_rr_centre",
+              h5.write("two_way/" + profile_set,
                        coupled_rr,
                        "Pa",
-                       "averaged residual sigma_rr over the two-way coupled impacts");
+                       "averaged residual sigma_rr (" + profile_name + ") over the two-way coupled impacts");
             }
           if (with_maps)
             {
@@ -1367,12 +1401,13 @@ namespace usp::coupling
                   flat.insert(flat.end(), maps.profiles[c].begin(), maps.profiles[c].end());
                   too_few.push_back(maps.too_few[c]);
                 }
-              h5.write_matrix("maps/sigma_rr_centre",
+              h5.write_matrix("maps/sigma_rr",
                               flat,
                               maps.profiles.size(),
                               depth.size(),
                               "Pa",
-                              "impact-averaged residual sigma_rr per cell (rows: cell iy * nx + ix)");
+                              "impact-averaged residual sigma_rr (" + profile_name +
+                                ") per cell (rows: cell iy * nx + ix)");
               h5.write("maps/too_few_impacts", too_few, "1", "1 where the cell holds fewer than the minimum");
               h5.set_attribute("target_coverage", maps.target_coverage);
             }
@@ -1404,6 +1439,7 @@ namespace usp::coupling
             .add("tolerance_met", tolerance_met)
             .add("chamber_replicas", pp.chamber_replicas)
             .add("replica_mean_normal_velocity_std_m_s", replica_std)
+            .add("stress_profile", profile_name)
             .add("refinement_criterion", pp.refinement_criterion)
             .add("interpolation_relative_error", interpolation_error)
             .add("interpolation_relative_error_bound", interpolation_bound)

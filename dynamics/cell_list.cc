@@ -10,7 +10,8 @@ namespace usp::dynamics
                        const std::array<bool, 3> &periodic,
                        double min_width,
                        double target_width,
-                       std::size_t n_particles)
+                       std::size_t n_particles,
+                       bool with_points)
   {
     for (int k = 0; k < 3; ++k)
       {
@@ -32,6 +33,7 @@ namespace usp::dynamics
       throw std::invalid_argument("cell list: more than 2e8 cells");
     capacity = 8;
     slots.assign(total * capacity, 0);
+    where.assign(with_points ? total * capacity : 0, {{0, 0, 0}});
     count.assign(total, 0);
     slot_of.assign(n_particles, 0);
     cell.assign(n_particles, -1);
@@ -51,6 +53,12 @@ namespace usp::dynamics
     for (std::size_t c = 0; c < count.size(); ++c)
       std::copy(slots.begin() + c * old, slots.begin() + c * old + count[c], bigger.begin() + c * capacity);
     slots.swap(bigger);
+    if (where.empty())
+      return;
+    std::vector<std::array<double, 3>> more(count.size() * capacity, {{0, 0, 0}});
+    for (std::size_t c = 0; c < count.size(); ++c)
+      std::copy(where.begin() + c * old, where.begin() + c * old + count[c], more.begin() + c * capacity);
+    where.swap(more);
   }
 
   void CellList::insert(std::uint32_t p, int c)
@@ -62,13 +70,22 @@ namespace usp::dynamics
     slots[static_cast<std::size_t>(c) * capacity + count[c]++] = p;
   }
 
+  void CellList::insert(std::uint32_t p, int c, const std::array<double, 3> &point)
+  {
+    insert(p, c);
+    if (!where.empty())
+      where[static_cast<std::size_t>(c) * capacity + slot_of[p]] = point;
+  }
+
   void CellList::remove(std::uint32_t p)
   {
     const int c              = cell[p];
     const std::size_t base   = static_cast<std::size_t>(c) * capacity;
     const std::uint32_t last = slots[base + --count[c]];
     slots[base + slot_of[p]] = last;
-    slot_of[last]            = slot_of[p];
-    cell[p]                  = -1;
+    if (!where.empty())
+      where[base + slot_of[p]] = where[base + count[c]];
+    slot_of[last] = slot_of[p];
+    cell[p]       = -1;
   }
 } // namespace usp::dynamics

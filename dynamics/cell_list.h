@@ -25,7 +25,8 @@ namespace usp::dynamics
                const std::array<bool, 3> &periodic,
                double min_width,
                double target_width,
-               std::size_t n_particles);
+               std::size_t n_particles,
+               bool with_points = false);
 
     int n(int axis) const
     {
@@ -58,6 +59,14 @@ namespace usp::dynamics
     }
 
     void insert(std::uint32_t p, int c);
+    /// Also files a point with p (the neighbour-list centre), kept in
+    /// step with the members: points(c)[k] belongs to members(c)[k]
+    /// (only if set up with_points).
+    void insert(std::uint32_t p, int c, const std::array<double, 3> &point);
+    const std::array<double, 3> *points(int c) const
+    {
+      return where.data() + static_cast<std::size_t>(c) * capacity;
+    }
     void remove(std::uint32_t p);
     int cell_of(std::uint32_t p) const
     {
@@ -79,6 +88,7 @@ namespace usp::dynamics
     std::array<double, 3> widths{{1, 1, 1}};
     std::size_t capacity = 8;
     std::vector<std::uint32_t> slots, count, slot_of;
+    std::vector<std::array<double, 3>> where;
     std::vector<std::int32_t> cell;
   };
 } // namespace usp::dynamics

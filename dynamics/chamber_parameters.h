@@ -82,6 +82,12 @@ namespace usp::dynamics
     double initial_speed  = 0.5; // m/s, every shot, random direction
     double initial_height = 0.0; // m: shot centres placed below this (0: whole chamber)
     double cell_size      = 0.0; // m (0: automatic, >= shot diameter)
+    // Half-width of the neighbour-list shell (simulation.h), m; 0: automatic
+    // (lists with 0.25 D from packing 0.3 on, cell crossings below); < 0:
+    // cell crossings.
+    // A speed setting only (the trajectories do not depend on it beyond the
+    // order of simultaneous events); not a ParameterHandler entry.
+    double neighbour_shell = 0.0;
 
     // Dent law for the coverage (statistics.h).
     double sample_dynamic_hardness = 1.5e9; // Pa
@@ -89,8 +95,9 @@ namespace usp::dynamics
 
     // Outputs of `usp chamber` (read by coupling/chamber_stage.cc only).
     bool make_plots            = true;
-    double flush_interval      = 1.0; // s of simulated time between flushes of impacts.h5
-    double checkpoint_interval = 5.0; // s of simulated time between checkpoints (0: none)
+    bool record_all_events     = false; // every contact event into impacts.h5 (events/record)
+    double flush_interval      = 1.0;   // s of simulated time between flushes of impacts.h5
+    double checkpoint_interval = 5.0;   // s of simulated time between checkpoints (0: none)
 
     double shot_radius() const
     {

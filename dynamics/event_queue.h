@@ -9,6 +9,7 @@
 // when they outnumber the live ones, which keeps memory O(N).
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -97,5 +98,95 @@ namespace usp::dynamics
       }
     };
     std::vector<Event> heap;
+  };
+
+  /// The simulation's calendar: exactly one pending event per particle
+  /// (its earliest prediction, +inf if none) in a tournament tree, a complete
+  /// binary tree over P >= n leaves (leaf P + i is particle i) whose inner
+  /// nodes hold the earliest event below them. Setting a particle's event
+  /// walks from its leaf to the root, log2 P levels reading sibling pairs
+  /// that share a cache line: no stale entries, no sweeping, memory O(N).
+  /// Ties are broken by particle index, a total order: the order of
+  /// simultaneous events does not depend on the tree's history (a restart
+  /// rebuilds the tree from the pending events alone).
+  class ParticleCalendar
+  {
+  public:
+    void reset(std::size_t n)
+    {
+      pending.resize(n);
+      for (std::size_t i = 0; i < n; ++i)
+        pending[i] = Event{never, static_cast<std::uint32_t>(i), 0, 0, 0, EventType::cell};
+      rebuild();
+    }
+    std::size_t size() const
+    {
+      return pending.size();
+    }
+    bool empty() const
+    {
+      return pending.empty() || !(tree[1].time < never);
+    }
+    /// The earliest pending event (not empty()).
+    const Event &top() const
+    {
+      return pending[tree[1].who];
+    }
+    void set(const Event &e)
+    {
+      pending[e.owner] = e;
+      update(e.owner);
+    }
+    void cancel(std::uint32_t i)
+    {
+      pending[i].time = never;
+      update(i);
+    }
+    /// Pending events by particle (time +inf: none).
+    const std::vector<Event> &entries() const
+    {
+      return pending;
+    }
+    void assign(std::vector<Event> events)
+    {
+      pending = std::move(events);
+      rebuild();
+    }
+
+  private:
+    static constexpr double never = std::numeric_limits<double>::infinity();
+    struct Node
+    {
+      double time;
+      std::uint32_t who;
+    };
+    static bool earlier(const Node &a, const Node &b)
+    {
+      return a.time < b.time || (a.time == b.time && a.who < b.who);
+    }
+    void rebuild()
+    {
+      leaves = 1;
+      while (leaves < std::max<std::size_t>(pending.size(), 2))
+        leaves *= 2;
+      tree.assign(2 * leaves, Node{never, 0});
+      for (std::size_t k = 0; k < leaves; ++k)
+        tree[leaves + k] = Node{k < pending.size() ? pending[k].time : never, static_cast<std::uint32_t>(k)};
+      for (std::size_t k = leaves - 1; k >= 1; --k)
+        tree[k] = earlier(tree[2 * k + 1], tree[2 * k]) ? tree[2 * k + 1] : tree[2 * k];
+    }
+    void update(std::uint32_t i)
+    {
+      std::size_t k = leaves + i;
+      tree[k].time  = pending[i].time;
+      for (k >>= 1; k >= 1; k >>= 1)
+        {
+          const Node &l = tree[2 * k], &r = tree[2 * k + 1];
+          tree[k] = earlier(r, l) ? r : l;
+        }
+    }
+    std::vector<Event> pending;
+    std::vector<Node> tree;
+    std::size_t leaves = 1;
   };
 } // namespace usp::dynamics

@@ -5,6 +5,7 @@
 #include <istream>
 #include <ostream>
 #include <sstream>
+#include <type_traits>
 
 namespace usp::dynamics
 {
@@ -55,16 +56,205 @@ namespace usp::dynamics
 
   void Simulation::setup_cells()
   {
-    // As narrow as allowed (one diameter): measured fastest from packing
-    // 0.1 to 0.4 and in the chamber, since pair checks cost more than the
-    // extra cell crossings. In a dilute box at most about 8 cells per shot,
-    // so that memory stays O(N).
-    const double volume = box[0] * box[1] * box[2];
+    // The shell: automatic, shell_fraction(packing) D (measured fastest,
+    // docs/theory_chamber.md), never so wide that a periodic axis holds
+    // fewer than 3 cells of D + 2 delta.
+    const double volume  = box[0] * box[1] * box[2];
+    const double packing = prm.shot_count * M_PI / 6.0 * diameter * diameter * diameter / volume;
+    use_lists            = prm.neighbour_shell > 0 || (prm.neighbour_shell == 0 && packing >= list_packing);
+    shell                = prm.neighbour_shell > 0 ? prm.neighbour_shell : 0.25 * diameter;
+    for (int k = 0; k < 3; ++k)
+      if (periodic[k] && box[k] / 3.0 > diameter)
+        shell = std::min(shell, 0.49 * (box[k] / 3.0 - diameter));
+    shell = std::max(shell, 1e-6 * diameter);
+    for (int code = 0; code < 27; ++code)
+      {
+        const int ix[3] = {code % 3 - 1, (code / 3) % 3 - 1, code / 9 - 1};
+        for (int k = 0; k < 3; ++k)
+          image_shift[code][k] = ix[k] * box[k];
+      }
+    // Cells of the list centres: at least D + 2 delta wide; in a dilute box
+    // at most about 8 cells per shot, so that memory stays O(N).
+    const double min_width = (use_lists ? diameter + 2.0 * shell : diameter) * (1.0 + 1e-12);
     const double target =
       prm.cell_size > 0
         ? prm.cell_size
-        : std::max(diameter, std::cbrt(volume / (8.0 * std::max<std::size_t>(1, prm.shot_count))));
-    grid.setup(box, periodic, diameter * (1.0 + 1e-12), target, prm.shot_count);
+        : std::max(min_width, std::cbrt(volume / (8.0 * std::max<std::size_t>(1, prm.shot_count))));
+    grid.setup(box, periodic, min_width, target, prm.shot_count, use_lists);
+  }
+
+  void Simulation::wrap(std::uint32_t i)
+  {
+    // Moves a periodic shot (its stored state) by whole box lengths so that
+    // its current position lies in [0, L).
+    Particle &p    = particles[i];
+    const double s = now - p.t;
+    for (int k = 0; k < 3; ++k)
+      if (periodic[k])
+        {
+          const double x = p.r[k] + p.v[k] * s + 0.5 * acc[k] * s * s;
+          p.r[k] -= box[k] * std::floor(x / box[k]);
+        }
+  }
+
+  bool Simulation::neighbours(std::uint32_t i, std::uint32_t j, const Eigen::Vector3d &shift) const
+  {
+    const double reach = diameter * (1.0 + 1e-9);
+    double d2          = 0;
+    for (int k = 0; k < 3; ++k)
+      {
+        const double d = std::max(0.0, std::abs(centre[j][k] + shift[k] - centre[i][k]) - 2.0 * shell);
+        d2 += d * d;
+      }
+    return d2 <= reach * reach;
+  }
+
+  void Simulation::grow_lists()
+  {
+    const std::size_t old = nb_capacity;
+    nb_capacity *= 2;
+    std::vector<std::uint32_t> bigger(nb_size.size() * nb_capacity, 0);
+    for (std::size_t i = 0; i < nb_size.size(); ++i)
+      std::copy(nb.begin() + i * old, nb.begin() + i * old + nb_size[i], bigger.begin() + i * nb_capacity);
+    nb.swap(bigger);
+  }
+
+  void Simulation::add_neighbour(std::uint32_t i, std::uint32_t entry)
+  {
+    if (nb_size[i] == nb_capacity)
+      grow_lists();
+    nb[i * nb_capacity + nb_size[i]++] = entry;
+  }
+
+  void Simulation::unlink(std::uint32_t i)
+  {
+    constexpr std::uint32_t mask = (1u << image_bits) - 1;
+    for (std::uint32_t m = 0; m < nb_size[i]; ++m)
+      {
+        const std::uint32_t j = nb[i * nb_capacity + m] & mask;
+        std::uint32_t *list   = nb.data() + j * nb_capacity;
+        for (std::uint32_t k = 0; k < nb_size[j]; ++k)
+          if ((list[k] & mask) == i)
+            {
+              list[k] = list[--nb_size[j]];
+              break;
+            }
+      }
+    nb_size[i] = 0;
+  }
+
+  namespace
+  {
+    // Calls f(cell, image code) for the 27 cells around cc (fewer at walls).
+    template <class F>
+    void for_each_near_cell(const CellList &grid,
+                            const std::array<bool, 3> &periodic,
+                            const std::array<int, 3> &cc,
+                            F f)
+    {
+      for (int dz = -1; dz <= 1; ++dz)
+        {
+          int qz = cc[2] + dz, iz = 0;
+          if (qz < 0 || qz >= grid.n(2))
+            {
+              if (!periodic[2])
+                continue;
+              iz = qz < 0 ? -1 : 1;
+              qz = qz < 0 ? grid.n(2) - 1 : 0;
+            }
+          for (int dy = -1; dy <= 1; ++dy)
+            {
+              int qy = cc[1] + dy, iy = 0;
+              if (qy < 0 || qy >= grid.n(1))
+                {
+                  if (!periodic[1])
+                    continue;
+                  iy = qy < 0 ? -1 : 1;
+                  qy = qy < 0 ? grid.n(1) - 1 : 0;
+                }
+              for (int dx = -1; dx <= 1; ++dx)
+                {
+                  int qx = cc[0] + dx, ix = 0;
+                  if (qx < 0 || qx >= grid.n(0))
+                    {
+                      if (!periodic[0])
+                        continue;
+                      ix = qx < 0 ? -1 : 1;
+                      qx = qx < 0 ? grid.n(0) - 1 : 0;
+                    }
+                  f(grid.index(qx, qy, qz), (ix + 1) + 3 * (iy + 1) + 9 * (iz + 1));
+                }
+            }
+        }
+    }
+  } // namespace
+
+  void Simulation::build_all_neighbours()
+  {
+    const std::uint32_t n = static_cast<std::uint32_t>(particles.size());
+    if (n >= (1u << image_bits))
+      throw std::invalid_argument("more than 2^27 shot");
+    setup_cells();
+    centre.resize(n);
+    nb_size.assign(n, 0);
+    nb.assign(static_cast<std::size_t>(n) * nb_capacity, 0);
+    for (std::uint32_t i = 0; i < n; ++i)
+      {
+        wrap(i);
+        centre[i] = position_now(i);
+        grid.insert(i, box_cell(centre[i]), {{centre[i][0], centre[i][1], centre[i][2]}});
+      }
+    if (!use_lists)
+      return;
+    for (std::uint32_t i = 0; i < n; ++i)
+      for_each_near_cell(grid, periodic, grid.coordinates(grid.cell_of(i)), [&](int qc, int code) {
+        const std::uint32_t *members = grid.members(qc);
+        for (std::uint32_t m = 0; m < grid.size(qc); ++m)
+          {
+            const std::uint32_t j = members[m];
+            if (j > i && neighbours(i, j, image_shift[code]))
+              {
+                add_neighbour(i, j | (static_cast<std::uint32_t>(code) << image_bits));
+                add_neighbour(j, i | (static_cast<std::uint32_t>(26 - code) << image_bits));
+              }
+          }
+      });
+  }
+
+  void Simulation::rebuild_neighbours(std::uint32_t i)
+  {
+    // i was advanced to now: new centre, new list, the same trajectory.
+    unlink(i);
+    wrap(i);
+    const Eigen::Vector3d ci = particles[i].r;
+    centre[i]                = ci;
+    grid.remove(i);
+    grid.insert(i, box_cell(ci), {{ci[0], ci[1], ci[2]}});
+    // The test of neighbours(), inlined on the centres filed with the cells.
+    const double two_delta = 2.0 * shell, reach = diameter * (1.0 + 1e-9), reach2 = reach * reach;
+    for_each_near_cell(grid, periodic, grid.coordinates(grid.cell_of(i)), [&](int qc, int code) {
+      const double ox = ci[0] - image_shift[code][0], oy = ci[1] - image_shift[code][1],
+                   oz                    = ci[2] - image_shift[code][2];
+      const std::uint32_t *members       = grid.members(qc);
+      const std::array<double, 3> *where = grid.points(qc);
+      const std::uint32_t n_members      = grid.size(qc);
+      const double reach_axis            = reach + two_delta;
+      for (std::uint32_t m = 0; m < n_members; ++m)
+        {
+          if (std::abs(where[m][0] - ox) > reach_axis || std::abs(where[m][1] - oy) > reach_axis)
+            continue; // the cheap test first
+          const double dx = std::max(0.0, std::abs(where[m][0] - ox) - two_delta);
+          const double dy = std::max(0.0, std::abs(where[m][1] - oy) - two_delta);
+          const double dz = std::max(0.0, std::abs(where[m][2] - oz) - two_delta);
+          if (dx * dx + dy * dy + dz * dz > reach2)
+            continue;
+          const std::uint32_t j = members[m];
+          if (j == i)
+            continue;
+          add_neighbour(i, j | (static_cast<std::uint32_t>(code) << image_bits));
+          add_neighbour(j, i | (static_cast<std::uint32_t>(26 - code) << image_bits));
+        }
+    });
   }
 
   int Simulation::box_cell(const Eigen::Vector3d &r) const
@@ -180,7 +370,6 @@ namespace usp::dynamics
       throw std::invalid_argument("set_state: as many velocities as positions");
     prm.shot_count = positions.size();
     now            = observed;
-    setup_cells();
     particles.assign(positions.size(), Particle{});
     shot_id.clear();
     for (std::uint32_t i = 0; i < positions.size(); ++i)
@@ -190,7 +379,6 @@ namespace usp::dynamics
           if (periodic[k])
             r[k] -= box[k] * std::floor(r[k] / box[k]);
         particles[i] = Particle{r, velocities[i], now, 0};
-        grid.insert(i, box_cell(r));
       }
     rebuild_calendar();
     energy_initial  = kinetic_energy() + potential_energy();
@@ -232,10 +420,15 @@ namespace usp::dynamics
       }
     for (std::uint32_t k = 0; k < shot_id.size(); ++k)
       slot_of_shot[shot_id[k]] = k;
-    setup_cells();
-    for (std::uint32_t k = 0; k < particles.size(); ++k)
-      grid.insert(k, static_cast<int>(cells[k])); // the cells the events left them in
-    queue.clear();
+    if (use_lists)
+      build_all_neighbours(); // new centres at the current positions
+    else
+      {
+        setup_cells();
+        for (std::uint32_t k = 0; k < particles.size(); ++k)
+          grid.insert(k, static_cast<int>(cells[k])); // the cells the events left them in
+      }
+    queue.reset(particles.size());
     for (std::uint32_t i = 0; i < particles.size(); ++i)
       predict(i);
   }
@@ -251,7 +444,8 @@ namespace usp::dynamics
       }
     if (prm.tangential_model == TangentialModel::rough)
       spin.assign(particles.size(), Eigen::Vector3d::Zero());
-    queue.clear();
+    build_all_neighbours();
+    queue.reset(particles.size());
     for (std::uint32_t i = 0; i < particles.size(); ++i)
       predict(i);
   }
@@ -260,6 +454,17 @@ namespace usp::dynamics
   {
     const Particle &p = particles[slot_of_shot[i]];
     const double s    = observed - p.t;
+    Eigen::Vector3d r = p.r + p.v * s + 0.5 * acc * (s * s);
+    for (int k = 0; k < 3; ++k)
+      if (periodic[k])
+        r[k] -= box[k] * std::floor(r[k] / box[k]);
+    return r;
+  }
+
+  Eigen::Vector3d Simulation::position_now(std::uint32_t i) const
+  {
+    const Particle &p = particles[i];
+    const double s    = now - p.t;
     return p.r + p.v * s + 0.5 * acc * (s * s);
   }
 
@@ -331,29 +536,50 @@ namespace usp::dynamics
         }
     };
 
-    // Cell crossings: the face ahead for a straight axis; for z with gravity
-    // the ascending root for the upper face and the descending one for the
-    // lower face, so that a shot sitting on the face it just crossed is not
-    // sent back at s = 0.
-    const int c   = grid.cell_of(i);
-    const auto cc = grid.coordinates(c);
-    for (int k = 0; k < 3; ++k)
+    // Shell exit: the face of the cube around the centre ahead for a
+    // straight axis; for z with gravity the ascending root of the upper face
+    // and the descending one of the lower face.
+    const int c_i  = grid.cell_of(i);
+    const auto cci = grid.coordinates(c_i);
+    if (!use_lists)
       {
-        const bool up_edge  = cc[k] == grid.n(k) - 1 && !periodic[k];
-        const bool low_edge = cc[k] == 0 && !periodic[k];
-        const double lo = grid.lower(k, cc[k]), hi = grid.upper(k, cc[k]);
-        const double ak = k == 2 ? g : 0.0;
-        if (!up_edge)
+        // Cell crossings (the cell-list mode): the face ahead for a straight
+        // axis; for z with gravity the ascending root for the upper face and
+        // the descending one for the lower face, so that a shot sitting on
+        // the face it just crossed is not sent back at s = 0.
+        for (int k = 0; k < 3; ++k)
           {
-            double s = ak != 0.0 ? ascending_crossing(r[k], v[k], ak, hi)
-                                 : (v[k] > 0.0 ? std::max(0.0, (hi - r[k]) / v[k]) : no_event);
-            offer(s, EventType::cell, static_cast<std::uint32_t>(2 * k + 1), 0);
+            const bool up_edge  = cci[k] == grid.n(k) - 1 && !periodic[k];
+            const bool low_edge = cci[k] == 0 && !periodic[k];
+            const double lo = grid.lower(k, cci[k]), hi = grid.upper(k, cci[k]);
+            const double ak = k == 2 ? g : 0.0;
+            if (!up_edge)
+              {
+                double s = ak != 0.0 ? ascending_crossing(r[k], v[k], ak, hi)
+                                     : (v[k] > 0.0 ? std::max(0.0, (hi - r[k]) / v[k]) : no_event);
+                offer(s, EventType::cell, static_cast<std::uint32_t>(2 * k + 1), 0);
+              }
+            if (!low_edge)
+              {
+                double s = ak != 0.0 ? descending_crossing(r[k], v[k], ak, lo)
+                                     : (v[k] < 0.0 ? std::max(0.0, (lo - r[k]) / v[k]) : no_event);
+                offer(s, EventType::cell, static_cast<std::uint32_t>(2 * k), 0);
+              }
           }
-        if (!low_edge)
+      }
+    else
+      {
+        const Eigen::Vector3d &c = centre[i];
+        for (int k = 0; k < 3; ++k)
           {
-            double s = ak != 0.0 ? descending_crossing(r[k], v[k], ak, lo)
-                                 : (v[k] < 0.0 ? std::max(0.0, (lo - r[k]) / v[k]) : no_event);
-            offer(s, EventType::cell, static_cast<std::uint32_t>(2 * k), 0);
+            const double lo = c[k] - shell, hi = c[k] + shell;
+            double s;
+            if (k == 2 && g != 0.0)
+              s = std::min(ascending_crossing(r[k], v[k], g, hi), descending_crossing(r[k], v[k], g, lo));
+            else
+              s = v[k] > 0.0 ? std::max(0.0, (hi - r[k]) / v[k])
+                             : (v[k] < 0.0 ? std::max(0.0, (lo - r[k]) / v[k]) : no_event);
+            offer(s, EventType::cell, 0, 0);
           }
       }
     // Side walls.
@@ -373,76 +599,71 @@ namespace usp::dynamics
     if (has_plate)
       offer(ascending_crossing(r[2], v[2], g, box[2] - radius), EventType::top, 5, 0);
 
-    // Pairs in the 27 neighbouring cells, images shifted across periodic faces.
-    const double D2 = diameter * diameter;
-    for (int dz = -1; dz <= 1; ++dz)
-      {
-        int qz    = cc[2] + dz;
-        double sz = 0;
-        if (qz < 0 || qz >= grid.n(2))
-          {
-            if (!periodic[2])
-              continue;
-            sz = qz < 0 ? -box[2] : box[2];
-            qz = qz < 0 ? grid.n(2) - 1 : 0;
-          }
-        for (int dy = -1; dy <= 1; ++dy)
-          {
-            int qy    = cc[1] + dy;
-            double sy = 0;
-            if (qy < 0 || qy >= grid.n(1))
-              {
-                if (!periodic[1])
-                  continue;
-                sy = qy < 0 ? -box[1] : box[1];
-                qy = qy < 0 ? grid.n(1) - 1 : 0;
-              }
-            for (int dx = -1; dx <= 1; ++dx)
-              {
-                int qx    = cc[0] + dx;
-                double sx = 0;
-                if (qx < 0 || qx >= grid.n(0))
-                  {
-                    if (!periodic[0])
-                      continue;
-                    sx = qx < 0 ? -box[0] : box[0];
-                    qx = qx < 0 ? grid.n(0) - 1 : 0;
-                  }
-                const int qc                  = grid.index(qx, qy, qz);
-                const std::uint32_t *members  = grid.members(qc);
-                const std::uint32_t n_members = grid.size(qc);
-                for (std::uint32_t m = 0; m < n_members; ++m)
-                  {
-                    const std::uint32_t j = members[m];
-                    const Particle &q     = particles[j];
-                    const double sj = now - q.t, hj = 0.5 * sj * sj;
-                    const double rx = q.r[0] + q.v[0] * sj + acc[0] * hj + sx - r[0];
-                    const double ry = q.r[1] + q.v[1] * sj + acc[1] * hj + sy - r[1];
-                    const double rz = q.r[2] + q.v[2] * sj + acc[2] * hj + sz - r[2];
-                    const double ux = q.v[0] + acc[0] * sj - v[0];
-                    const double uy = q.v[1] + acc[1] * sj - v[1];
-                    const double uz = q.v[2] + acc[2] * sj - v[2];
-                    const double b  = rx * ux + ry * uy + rz * uz;
-                    if (b >= 0.0 || j == i)
-                      continue; // receding pairs never collide
-                    const double excess = rx * rx + ry * ry + rz * rz - D2;
-                    // s >= excess / (2 |b|): a pair that cannot beat the best event
-                    // so far is dropped before the square root and the division.
-                    if (excess > -2.0 * b * best.time)
-                      continue;
-                    double s = 0.0; // overlapping by round-off and approaching: collide now
-                    if (excess > 0.0)
-                      {
-                        const double disc = b * b - (ux * ux + uy * uy + uz * uz) * excess;
-                        if (disc < 0.0)
-                          continue; // they miss
-                        s = excess / (std::sqrt(disc) - b);
-                      }
-                    offer(s, EventType::pair, j, q.counter);
-                  }
-              }
-          }
-      }
+    // Pairs: the neighbour list, periodic images shifted.
+    {
+      constexpr std::uint32_t mask  = (1u << image_bits) - 1;
+      const double D2               = diameter * diameter;
+      const std::uint32_t *list     = nb.data() + static_cast<std::size_t>(i) * nb_capacity;
+      const std::uint32_t n_members = nb_size[i];
+      // Gravity (along z only) as a compile-time switch: the gas loop
+      // skips its terms.
+      auto scan = [&](auto falling) {
+        constexpr bool with_gravity = decltype(falling)::value;
+        const double az             = acc[2];
+        auto consider               = [&](std::uint32_t j, const Eigen::Vector3d &sh) {
+          const Particle &q = particles[j];
+          const double sj   = now - q.t;
+          const double rx   = q.r[0] + q.v[0] * sj + sh[0] - r[0];
+          const double ry   = q.r[1] + q.v[1] * sj + sh[1] - r[1];
+          const double ux   = q.v[0] - v[0];
+          const double uy   = q.v[1] - v[1];
+          // The same order of operations with gravity as without it.
+          double rz, uz;
+          if constexpr (with_gravity)
+            {
+              rz = q.r[2] + q.v[2] * sj + az * (0.5 * sj * sj) + sh[2] - r[2];
+              uz = q.v[2] + az * sj - v[2];
+            }
+          else
+            {
+              rz = q.r[2] + q.v[2] * sj + sh[2] - r[2];
+              uz = q.v[2] - v[2];
+            }
+          const double b = rx * ux + ry * uy + rz * uz;
+          if (b >= 0.0)
+            return; // receding pairs never collide
+          const double excess = rx * rx + ry * ry + rz * rz - D2;
+          // s >= excess / (2 |b|): a pair that cannot beat the best event
+          // so far is dropped before the square root and the division.
+          if (excess > -2.0 * b * best.time)
+            return;
+          double s = 0.0; // overlapping by round-off and approaching: collide now
+          if (excess > 0.0)
+            {
+              const double disc = b * b - (ux * ux + uy * uy + uz * uz) * excess;
+              if (disc < 0.0)
+                return; // they miss
+              s = excess / (std::sqrt(disc) - b);
+            }
+          offer(s, EventType::pair, j, q.counter);
+        };
+        if (use_lists)
+          for (std::uint32_t m = 0; m < n_members; ++m)
+            consider(list[m] & mask, image_shift[list[m] >> image_bits]);
+        else // the 27 neighbouring cells, images shifted across periodic faces
+          for_each_near_cell(grid, periodic, cci, [&](int qc, int code) {
+            const std::uint32_t *members = grid.members(qc);
+            const std::uint32_t size     = grid.size(qc);
+            for (std::uint32_t m = 0; m < size; ++m)
+              if (members[m] != i)
+                consider(members[m], image_shift[code]);
+          });
+      };
+      if (acc[2] != 0.0)
+        scan(std::true_type{});
+      else
+        scan(std::false_type{});
+    }
 
     // The sonotrode last: its root search stops at the earliest other event.
     if (has_plate)
@@ -461,16 +682,9 @@ namespace usp::dynamics
           offer(t_contact - now, EventType::bot, 4, 0);
       }
 
-    if (best.time == no_event)
-      return;
-    best.time += now;
-    queue.push(best);
-    // Dead entries are swept when they outnumber the live ones (one per
-    // particle). Only those of an outdated owner: an entry whose partner
-    // changed is still its owner's one event, and must reach the top to
-    // have the owner re-predicted (sweeping it lost shot through walls).
-    if (queue.size() > 4 * particles.size() + 1024)
-      queue.compact([this](const Event &e) { return e.owner_count != particles[e.owner].counter; });
+    if (best.time != no_event)
+      best.time += now;
+    queue.set(best); // replaces i's pending event
   }
 
   bool Simulation::step(double limit)
@@ -482,10 +696,11 @@ namespace usp::dynamics
         const Event e = queue.top();
         if (e.time > limit)
           return false;
-        queue.pop();
         if (e.owner_count != particles[e.owner].counter)
           {
+            // Cannot happen (every counter change re-predicts); kept as a guard.
             ++count.stale;
+            predict(e.owner);
             continue;
           }
         if (e.type == EventType::pair && e.partner_count != particles[e.partner].counter)
@@ -522,25 +737,31 @@ namespace usp::dynamics
     switch (e.type)
       {
         case EventType::cell: {
+          // Shell exit: a new centre and list; or a cell crossing. The
+          // trajectory did not change, so events others hold with i stay valid.
           ++count.cell;
           advance(i);
-          const int axis = static_cast<int>(e.partner / 2);
-          const bool up  = e.partner % 2 == 1;
-          auto cc        = grid.coordinates(grid.cell_of(i));
-          cc[axis] += up ? 1 : -1;
-          if (cc[axis] >= grid.n(axis))
+          if (use_lists)
+            rebuild_neighbours(i);
+          else
             {
-              cc[axis] = 0;
-              particles[i].r[axis] -= box[axis];
+              const int axis = static_cast<int>(e.partner / 2);
+              const bool up  = e.partner % 2 == 1;
+              auto cc        = grid.coordinates(grid.cell_of(i));
+              cc[axis] += up ? 1 : -1;
+              if (cc[axis] >= grid.n(axis))
+                {
+                  cc[axis] = 0;
+                  particles[i].r[axis] -= box[axis];
+                }
+              else if (cc[axis] < 0)
+                {
+                  cc[axis] = grid.n(axis) - 1;
+                  particles[i].r[axis] += box[axis];
+                }
+              grid.remove(i);
+              grid.insert(i, grid.index(cc[0], cc[1], cc[2]));
             }
-          else if (cc[axis] < 0)
-            {
-              cc[axis] = grid.n(axis) - 1;
-              particles[i].r[axis] += box[axis];
-            }
-          grid.remove(i);
-          grid.insert(i, grid.index(cc[0], cc[1], cc[2]));
-          // The trajectory did not change: events others hold with i stay valid.
           predict(i);
           break;
         }
@@ -641,6 +862,17 @@ namespace usp::dynamics
       }
     ++pa.counter;
     ++pb.counter;
+    if (record_events)
+      {
+        EventRecord rec;
+        rec.time                   = now;
+        rec.surface                = shot_surface;
+        rec.shot                   = shot_id[a];
+        rec.partner                = shot_id[b];
+        rec.normal_velocity_before = u;
+        rec.normal_velocity_after  = (pa.v - pb.v).dot(n);
+        events_recorded.push_back(rec);
+      }
     book(shot_surface,
          e_before,
          0.5 * mass * (pa.v.squaredNorm() + pb.v.squaredNorm()) + spin_energy(),
@@ -703,6 +935,21 @@ namespace usp::dynamics
           }
       }
     ++p.counter;
+    if (record_events)
+      {
+        const double w_now = surface == bot_surface
+                               ? prm.amplitude * plate.omega * std::cos(plate.omega * now + plate.phase)
+                               : 0.0;
+        const double out   = upper ? 1.0 : -1.0; // n along the axis, out through the surface
+        EventRecord rec;
+        rec.time    = now;
+        rec.surface = static_cast<std::uint8_t>(surface);
+        rec.face    = surface == wall_surface ? static_cast<std::uint8_t>(2 * axis + (upper ? 1 : 0)) : 0;
+        rec.shot    = shot_id[i];
+        rec.normal_velocity_before = (before[axis] - w_now) * out;
+        rec.normal_velocity_after  = (p.v[axis] - w_now) * out;
+        events_recorded.push_back(rec);
+      }
     book(surface,
          e_before,
          0.5 * mass * p.v.squaredNorm() + (rough ? 0.5 * inertia * spin[i].squaredNorm() : 0.0),
@@ -756,7 +1003,7 @@ namespace usp::dynamics
 
   namespace
   {
-    const char checkpoint_magic[8] = {'U', 'S', 'P', 'C', 'H', 'K', '0', '1'};
+    const char checkpoint_magic[8] = {'U', 'S', 'P', 'C', 'H', 'K', '0', '2'};
 
     template <class T>
     void put(std::ostream &out, const T &value)
@@ -817,6 +1064,16 @@ namespace usp::dynamics
     put_vector(out, queue.entries());
     put_vector(out, sample_impacts);
     put_vector(out, spin);
+    // Neighbour lists in entry order (the order of the pair scans).
+    put_vector(out, centre);
+    std::vector<std::uint32_t> lists;
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      {
+        lists.push_back(nb_size[i]);
+        for (std::uint32_t m = 0; m < nb_size[i]; ++m)
+          lists.push_back(nb[i * nb_capacity + m]);
+      }
+    put_vector(out, lists);
     if (!out)
       throw std::runtime_error("checkpoint: write failed");
   }
@@ -850,6 +1107,9 @@ namespace usp::dynamics
     get_vector(in, entries);
     get_vector(in, sample_impacts);
     get_vector(in, spin);
+    get_vector(in, centre);
+    std::vector<std::uint32_t> lists;
+    get_vector(in, lists);
     if (spin.size() != (prm.tangential_model == TangentialModel::rough ? n : 0))
       throw std::runtime_error("checkpoint: written with another tangential model (rough spheres or not)");
     if (particles.size() != n || shot_id.size() != n)
@@ -857,6 +1117,8 @@ namespace usp::dynamics
     slot_of_shot.resize(n);
     for (std::uint32_t k = 0; k < n; ++k)
       slot_of_shot[shot_id[k]] = k;
+    if (centre.size() != n)
+      throw std::runtime_error("checkpoint: corrupt neighbour lists");
     setup_cells();
     std::size_t pos = 0;
     for (std::size_t c = 0; c < grid.n_cells(); ++c)
@@ -865,16 +1127,37 @@ namespace usp::dynamics
           throw std::runtime_error("checkpoint: corrupt cell table");
         const std::uint32_t members = cells[pos++];
         for (std::uint32_t m = 0; m < members; ++m)
-          grid.insert(cells.at(pos++), static_cast<int>(c));
+          {
+            const std::uint32_t j = cells.at(pos++);
+            if (j >= n)
+              throw std::runtime_error("checkpoint: corrupt cell table");
+            grid.insert(j, static_cast<int>(c), {{centre[j][0], centre[j][1], centre[j][2]}});
+          }
       }
+    if (entries.size() != n)
+      throw std::runtime_error("checkpoint: corrupt calendar");
+    for (const Event &e : entries)
+      if (e.owner >= n || (e.type == EventType::pair && e.partner >= n))
+        throw std::runtime_error("checkpoint: corrupt calendar");
     queue.assign(std::move(entries));
+    nb_size.assign(n, 0);
+    nb.assign(n * nb_capacity, 0);
+    pos = 0;
+    for (std::uint32_t i = 0; i < n; ++i)
+      {
+        if (pos >= lists.size())
+          throw std::runtime_error("checkpoint: corrupt neighbour lists");
+        const std::uint32_t members = lists[pos++];
+        for (std::uint32_t m = 0; m < members; ++m)
+          add_neighbour(i, lists.at(pos++));
+      }
   }
 
   bool Simulation::calendar_consistent() const
   {
     std::vector<char> live(particles.size(), 0);
     for (const Event &e : queue.entries())
-      if (e.owner_count == particles[e.owner].counter)
+      if (e.owner_count == particles[e.owner].counter && e.time < no_event)
         live[e.owner] = 1;
     for (std::size_t i = 0; i < particles.size(); ++i)
       if (!live[i] && (particles[i].v.squaredNorm() > 0 || prm.gravity > 0))

@@ -6,8 +6,22 @@
 // (r_i, v_i) at its own last event time t_i and is moved only when it takes
 // part in an event. Events: shot-shot contact (|r_b - r_a| = D while
 // approaching, the gravity terms cancel so this is a quadratic in s), side
-// wall, sample (TOP, z = H - R), sonotrode (BOT, sonotrode.h) and cell
-// crossings (cell_list.h).
+// wall, sample (TOP, z = H - R), sonotrode (BOT, sonotrode.h) and shell
+// exits of the neighbour lists (below).
+//
+// Neighbour lists with a shell: at its list time every shot i gets a centre
+// c_i (its position then) and stays inside the cube |r_k - c_ik| <= delta
+// (each axis k) until its shell-exit event, the first root of
+// r_k(s) = c_ik +- delta (linear in s for x and y, the parabola for z). While
+// i and j are both inside their cubes, r_j - r_i lies in the cube of
+// half-width 2 delta around c_j - c_i, so they can only touch if
+//     sum_k max(0, |c_jk - c_ik| - 2 delta)^2 <= D^2 ,
+// and i's list holds exactly the j that pass this test (kept symmetric). A
+// pair prediction scans only that list; at a shell exit the shot gets a new
+// centre and a new list, found in a cell list of the centres (cells at
+// least D + 2 delta wide, 27 of them scanned). The trajectory does not
+// change there, so events others hold with the shot stay valid. Cell
+// crossings are gone: EventCounts::cell counts the shell exits.
 //
 // Collision rules, C from restitution.h, mu the tangential restitution:
 //   shot-shot (equal masses, n from a to b, u = (v_a - v_b).n > 0,
@@ -75,10 +89,28 @@ namespace usp::dynamics
     double angle_deg                = 0;                       // incidence: 0 normal, 90 grazing
   };
 
+  /// One contact event (the optional record of every event): shot-shot,
+  /// side wall, sample or sonotrode. Cell crossings and shell exits are
+  /// bookkeeping, not recorded. The normal relative velocity is
+  /// (v_shot - v_partner) . n with n from the shot towards the partner (the
+  /// other shot, or out through the surface; the sonotrode's velocity
+  /// subtracted): > 0 approaching before, < 0 receding after.
+  struct EventRecord
+  {
+    double time                   = 0; // s
+    std::uint8_t surface          = 0; // Surface: 0 shot-shot, 1 side wall, 2 sample (TOP), 3 sonotrode (BOT)
+    std::uint8_t face             = 0; // side wall: 0 x = 0, 1 x = L, 2 y = 0, 3 y = B; else 0
+    std::uint32_t shot            = 0; // shot id
+    std::int64_t partner          = -1; // the other shot's id (shot-shot), else -1
+    double normal_velocity_before = 0;  // m/s
+    double normal_velocity_after  = 0;  // m/s
+  };
+
   struct EventCounts
   {
-    std::uint64_t pair = 0, wall = 0, top = 0, bot = 0, cell = 0;
-    std::uint64_t stale           = 0; // dropped invalid calendar entries
+    std::uint64_t pair = 0, wall = 0, top = 0, bot = 0;
+    std::uint64_t cell            = 0; // neighbour-shell exits (list rebuilds), the non-contact events
+    std::uint64_t stale           = 0; // events not executed at the top (their partner changed)
     std::uint64_t repredicted     = 0; // owners re-predicted after their partner changed
     std::uint64_t sonotrode_steps = 0; // safe steps of the exact root search
     std::uint64_t regularised     = 0; // contacts made elastic by `elastic_below`
@@ -161,6 +193,19 @@ namespace usp::dynamics
     {
       record_impacts = on;
     }
+    /// Records every contact event from now on (off by default): event_record().
+    void set_record_events(bool on)
+    {
+      record_events = on;
+    }
+    const std::vector<EventRecord> &event_record() const
+    {
+      return events_recorded;
+    }
+    void clear_event_record()
+    {
+      events_recorded.clear();
+    }
     std::size_t calendar_size() const
     {
       return queue.size();
@@ -206,6 +251,14 @@ namespace usp::dynamics
     std::vector<Eigen::Vector3d> spin;
 
     void setup_cells();
+    void build_all_neighbours();
+    void rebuild_neighbours(std::uint32_t i);
+    void unlink(std::uint32_t i);
+    bool neighbours(std::uint32_t i, std::uint32_t j, const Eigen::Vector3d &shift) const;
+    void add_neighbour(std::uint32_t i, std::uint32_t entry);
+    void grow_lists();
+    void wrap(std::uint32_t i);
+    Eigen::Vector3d position_now(std::uint32_t i) const; // internal index, at `now`, unwrapped
     void place_randomly();
     void rebuild_calendar();
     void advance(std::uint32_t i);
@@ -226,8 +279,21 @@ namespace usp::dynamics
     bool has_plate; // z is a wall axis
 
     std::vector<Particle> particles;
-    CellList grid;
-    EventQueue queue;
+    // Neighbour lists (see the top): centres, the shell half-width delta and
+    // per shot up to nb_capacity entries j | (image << image_bits), image
+    // the periodic image code of j seen from i (image_shift, 13: none).
+    static constexpr int image_bits = 27;
+    // Below this packing (measured, docs/theory_chamber.md) the lists cost
+    // more than they save: cell-crossing events and 27-cell scans instead.
+    static constexpr double list_packing = 0.3;
+    bool use_lists                       = true;
+    double shell                         = 0;
+    std::vector<Eigen::Vector3d> centre;
+    std::size_t nb_capacity = 16;
+    std::vector<std::uint32_t> nb, nb_size;
+    std::array<Eigen::Vector3d, 27> image_shift;
+    CellList grid; // of the centres
+    ParticleCalendar queue;
     double now      = 0;                     // time of the last event: predictions start here
     double observed = 0;                     // >= now: position()/velocity() are evaluated here
     std::vector<std::uint32_t> shot_id;      // internal index -> shot id
@@ -238,6 +304,8 @@ namespace usp::dynamics
     SurfaceBalance ledger;
     double energy_initial = 0, energy_contacts = 0;
     bool record_impacts = true;
+    bool record_events  = false;
+    std::vector<EventRecord> events_recorded;
     std::vector<SampleImpact> sample_impacts;
   };
 

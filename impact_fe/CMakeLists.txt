@@ -10,3 +10,11 @@ target_link_libraries(usp_impact_fe PUBLIC usp_common usp_prm)
 target_include_directories(usp_impact_fe PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_options(usp_impact_fe PRIVATE ${USP_WARNINGS})
 target_compile_definitions(usp_impact_fe PRIVATE USP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# CHOLMOD (SuiteSparse, beside the UMFPACK that deal.II uses) for the
+# symmetric tangent: impact_fe/sparse_cholesky.h.
+target_sources(usp_impact_fe PRIVATE sparse_cholesky.cc)
+find_library(USP_CHOLMOD_LIBRARY cholmod REQUIRED)
+find_path(USP_CHOLMOD_INCLUDE cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+target_include_directories(usp_impact_fe PRIVATE ${USP_CHOLMOD_INCLUDE})
+target_link_libraries(usp_impact_fe PRIVATE ${USP_CHOLMOD_LIBRARY})
+add_subdirectory(three_d)

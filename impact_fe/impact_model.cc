@@ -43,6 +43,8 @@
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/sparse_direct.h>
 #include <deal.II/lac/sparse_matrix.h>
 #include <deal.II/lac/sparsity_pattern.h>
@@ -52,6 +54,7 @@
 #include <deal.II/numerics/matrix_tools.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -62,6 +65,7 @@
 
 #include "common/errors.h"
 #include "impact_fe/j2_plasticity.h"
+#include "impact_fe/sparse_cholesky.h"
 
 namespace usp::impact_fe
 {
@@ -139,12 +143,22 @@ namespace usp::impact_fe
     std::vector<double> qp_weight; // 2 pi r JxW
     double time_assembly = 0, time_solve = 0, target_kinetic_energy = 0;
     int factorizations = 0;
-    // A sparse direct solver: at a few thousand unknowns in 2-D it beats
-    // any iterative one, and the tangent of a contact problem with
-    // plasticity is badly conditioned. (Tried: GMRES preconditioned by the
-    // LU of an earlier tangent; slower, the triangular solves cost a third
-    // of a factorisation here.)
+    // Linear solves. The tangent is symmetric unless the back stress has
+    // dynamic recovery (its tangent is then formed by differences): a
+    // Cholesky factor (CHOLMOD, analysis reused), kept over many Newton
+    // steps as the preconditioner of CG on the current tangent (a
+    // triangular solve costs ~1/80 of a factorisation here); UMFPACK at
+    // every step as the fallback. (UMFPACK's solves, with its iterative
+    // refinement, cost a third of its factorisation: reuse did not pay.)
     std::unique_ptr<SparseDirectUMFPACK> lu;
+    SparseCholesky cholesky;
+    bool symmetric_tangent = true, cholesky_failed = false, refactorize_next = false;
+    static constexpr unsigned int cg_max_iterations = 40;
+    // relative to the right-hand side: an inexact Newton step whose error
+    // is far below the Newton tolerance's share (measured: the iteration
+    // counts are those of exact solves)
+    static constexpr double cg_relative_tolerance = 1e-4;
+    int cg_iterations = 0, reused_solves = 0;
     // Dynamic target (Newmark, beta = 1/4, gamma = 1/2: the trapezoidal
     // rule, unconditionally stable and without numerical damping):
     //     a_{n+1} = (u_{n+1} - u_n - dt v_n) / (beta dt^2) - (1/(2 beta) - 1) a_n,
@@ -157,7 +171,9 @@ namespace usp::impact_fe
     static constexpr double beta = 0.25, gamma = 0.5;
     void assemble_mass_matrix();
     Vector<double> newmark_acceleration(double dt) const;
-    void solve_linear(Vector<double> &du, const Vector<double> &rhs);
+    void solve_linear(Vector<double> &du,
+                      const Vector<double> &rhs,
+                      const std::map<types::global_dof_index, double> &fixed);
 
     void make_mesh();
     void setup_system();
@@ -169,6 +185,11 @@ namespace usp::impact_fe
     void commit_step(double &plastic_work, double &max_vm, double &max_peeq);
     double elastic_energy() const;
     void extract_profiles(ImpactResult &res, double print_radius, const std::string &vtu_file);
+    /// The fields of the current (committed) state: displacement, and
+    /// stresses and p averaged over each cell's quadrature points (no
+    /// projection: cheap enough to write during the impact).
+    void write_step_vtu(const std::string &file) const;
+    std::vector<std::pair<double, std::string>> vtu_series; // (time s, file name)
   };
 
   AxisymmetricImpact::AxisymmetricImpact(const ImpactParameters &p_,
@@ -188,6 +209,8 @@ namespace usp::impact_fe
   {
     if (!log)
       log = [](const std::string &) {};
+    symmetric_tangent =
+      !(p_.target.law == HardeningLaw::armstrong_frederick && p_.target.dynamic_recovery > 0);
   }
 
   void AxisymmetricImpact::make_mesh()
@@ -259,6 +282,11 @@ namespace usp::impact_fe
 
   void AxisymmetricImpact::assemble(double dt, bool matrix)
   {
+    // In Voigt form, (rr, zz, tt, rz) with the engineering shear 2 eps_rz:
+    // the strain of shape function i is B_i (u_r: (dN/dr, 0, N/r, dN/dz);
+    // u_z: (0, dN/dz, 0, dN/dr)), the cell matrix sum_q B_i . D B_j 2 pi r JxW
+    // with D_IJ = C_(ij)(kl) of the consistent tangent, the internal force
+    // sum_q B_i . sigma 2 pi r JxW.
     FEValues<2> fe_values(fe,
                           quadrature,
                           update_values | update_gradients | update_quadrature_points | update_JxW_values);
@@ -266,7 +294,11 @@ namespace usp::impact_fe
     FullMatrix<double> cell_matrix(n, n);
     Vector<double> cell_f(n);
     std::vector<types::global_dof_index> dofs(n);
-    std::vector<Tensor2> eps_i(n), Ceps(n);
+    std::vector<std::array<double, 4>> B(n), DB(n);
+    std::vector<unsigned int> component(n);
+    for (unsigned int i = 0; i < n; ++i)
+      component[i] = fe.system_to_component_index(i).first;
+    static constexpr unsigned int vi[4] = {0, 1, 2, 0}, vj[4] = {0, 1, 2, 1};
     Tensor4 tangent;
     if (matrix)
       system_matrix = 0;
@@ -283,49 +315,52 @@ namespace usp::impact_fe
             const double r      = fe_values.quadrature_point(q)[0];
             const double w      = 2 * M_PI * r * fe_values.JxW(q);
             qp_weight[k]        = w;
-            Tensor2 eps;
+            double e[4]         = {0, 0, 0, 0};
             for (unsigned int i = 0; i < n; ++i)
               {
-                const unsigned int c = fe.system_to_component_index(i).first;
+                const unsigned int c = component[i];
                 const Tensor<1, 2> g = fe_values.shape_grad_component(i, q, c);
-                Tensor2 e;
                 if (c == 0)
-                  {
-                    e[0][0] = g[0];
-                    e[2][2] = fe_values.shape_value_component(i, q, c) / r;
-                    e[0][1] = 0.5 * g[1];
-                  }
+                  B[i] = {{g[0], 0.0, fe_values.shape_value_component(i, q, c) / r, g[1]}};
                 else
-                  {
-                    e[1][1] = g[1];
-                    e[0][1] = 0.5 * g[0];
-                  }
-                eps_i[i] = e;
-                eps += solution(dofs[i]) * e;
+                  B[i] = {{0.0, g[1], 0.0, g[0]}};
+                const double ui = solution(dofs[i]);
+                for (unsigned int I = 0; I < 4; ++I)
+                  e[I] += ui * B[i][I];
               }
+            Tensor2 eps;
+            eps[0][0] = e[0];
+            eps[1][1] = e[1];
+            eps[2][2] = e[2];
+            eps[0][1] = 0.5 * e[3];
             const Tensor2 sigma =
               material.project_to_yield_surface(eps, history[k], dt, trial[k], matrix ? &tangent : nullptr);
-            stress_trial[k] = sigma;
+            stress_trial[k]          = sigma;
+            const double sv[4]       = {sigma[0][0], sigma[1][1], sigma[2][2], sigma[0][1]};
             for (unsigned int i = 0; i < n; ++i)
-              cell_f(i) += (eps_i[i] * sigma) * w;
+              cell_f(i) += (B[i][0] * sv[0] + B[i][1] * sv[1] + B[i][2] * sv[2] + B[i][3] * sv[3]) * w;
             if (matrix)
               {
+                double D[4][4];
+                for (unsigned int I = 0; I < 4; ++I)
+                  for (unsigned int J = 0; J < 4; ++J)
+                    D[I][J] = tangent[vi[I]][vj[I]][vi[J]][vj[J]] * w;
                 for (unsigned int j = 0; j < n; ++j)
-                  Ceps[j] = tangent * eps_i[j];
+                  for (unsigned int I = 0; I < 4; ++I)
+                    DB[j][I] = D[I][0] * B[j][0] + D[I][1] * B[j][1] + D[I][2] * B[j][2] + D[I][3] * B[j][3];
                 for (unsigned int i = 0; i < n; ++i)
                   for (unsigned int j = 0; j < n; ++j)
-                    cell_matrix(i, j) += (eps_i[i] * Ceps[j]) * w;
+                    cell_matrix(i, j) +=
+                      B[i][0] * DB[j][0] + B[i][1] * DB[j][1] + B[i][2] * DB[j][2] + B[i][3] * DB[j][3];
               }
           }
         for (unsigned int i = 0; i < n; ++i)
-          {
-            f_int(dofs[i]) += cell_f(i);
-            if (matrix)
-              for (unsigned int j = 0; j < n; ++j)
-                system_matrix.add(dofs[i], dofs[j], cell_matrix(i, j));
-          }
+          f_int(dofs[i]) += cell_f(i);
+        if (matrix)
+          system_matrix.add(dofs, cell_matrix);
       }
   }
+
 
   double AxisymmetricImpact::contact_force() const
   {
@@ -429,7 +464,11 @@ namespace usp::impact_fe
           {
             const double g = gap_target(surface[i].r, delta) - solution(surface[i].dof);
             const double P = -f_int(surface[i].dof);
-            char now       = contact && (active[i] ? (P > 0 || g < 0) : g < 0);
+            // An active node leaves when its reaction pulls, whatever the
+            // round-off in its (closed) gap: with the predictor the gap of
+            // an active node is zero to round-off, and "g < 0" would keep a
+            // pulling node in contact (an adhesive unload).
+            char now = contact && (active[i] ? (P > 0 || g < -1e-9 * a_est) : g < 0);
             // A node that flip-flops in late iterations is kept: the
             // remaining error is one node's share of the force.
             if (now != active[i] && changes_seen > 3 * int(surface.size()))
@@ -482,23 +521,77 @@ namespace usp::impact_fe
         du = 0;
         MatrixTools::apply_boundary_values(fixed, system_matrix, du, rhs, true);
         t0 = std::chrono::steady_clock::now();
-        solve_linear(du, rhs);
+        solve_linear(du, rhs, fixed);
         time_solve += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         solution += du;
       }
     return false;
   }
 
-  void AxisymmetricImpact::solve_linear(Vector<double> &du, const Vector<double> &rhs)
+  void AxisymmetricImpact::solve_linear(Vector<double> &du,
+                                        const Vector<double> &rhs,
+                                        const std::map<types::global_dof_index, double> &fixed)
   {
     if (rhs.l2_norm() == 0)
       {
         du = 0;
         return;
       }
+    if (symmetric_tangent && !cholesky_failed)
+      {
+        // Conjugate gradients on the current tangent, preconditioned by the
+        // Cholesky factor of an earlier one (same sparsity; the constrained
+        // set may differ by a few contact nodes, a low-rank change that CG
+        // absorbs in a few iterations). A triangular solve costs ~1/80 of a
+        // factorisation here, so the factor is renewed only when CG slows
+        // down (more than cg_max_iterations / 2) or fails.
+        if (cholesky.factorized() && !refactorize_next)
+          {
+            struct Preconditioner
+            {
+              SparseCholesky *c;
+              void vmult(Vector<double> &x, const Vector<double> &b) const
+              {
+                c->solve(x, b);
+              }
+            } prec{&cholesky};
+            SolverControl control(cg_max_iterations, cg_relative_tolerance * rhs.l2_norm(), false, false);
+            SolverCG<Vector<double>> cg(control);
+            Vector<double> x(du);
+            bool converged = true;
+            try
+              {
+                prec.vmult(x, rhs);
+                cg.solve(system_matrix, x, rhs, prec);
+              }
+            catch (const SolverControl::NoConvergence &)
+              {
+                converged = false;
+              }
+            cg_iterations += control.last_step();
+            if (converged)
+              {
+                ++reused_solves;
+                du = x;
+                for (const auto &[d, value] : fixed)
+                  du(d) = value; // decoupled rows after the symmetric elimination: exact
+                refactorize_next = control.last_step() > cg_max_iterations / 2;
+                return;
+              }
+          }
+        ++factorizations;
+        refactorize_next = false;
+        if (cholesky.factorize(system_matrix))
+          {
+            cholesky.solve(du, rhs);
+            return;
+          }
+        cholesky_failed = true; // not positive definite: LU from now on
+        log("  the tangent is not positive definite: LU factorisations from here on");
+      }
+    ++factorizations;
     lu = std::make_unique<SparseDirectUMFPACK>();
     lu->initialize(system_matrix);
-    ++factorizations;
     lu->vmult(du, rhs);
   }
 
@@ -627,6 +720,44 @@ namespace usp::impact_fe
       }
   }
 
+  void AxisymmetricImpact::write_step_vtu(const std::string &file) const
+  {
+    const unsigned int nq = quadrature.size();
+    const int n_fields    = 5;
+    std::vector<Vector<double>> field(n_fields, Vector<double>(triangulation.n_active_cells()));
+    for (const auto &cell : triangulation.active_cell_iterators())
+      {
+        const unsigned int c = cell->active_cell_index();
+        double w             = 0;
+        for (unsigned int q = 0; q < nq; ++q)
+          {
+            const std::size_t k = c * nq + q;
+            const Tensor2 &s    = stress_history[k];
+            const double v[5]   = {s[0][0], s[1][1], s[2][2], s[0][1], history[k].equivalent_plastic_strain};
+            for (int f = 0; f < n_fields; ++f)
+              field[f](c) += v[f] * qp_weight[k];
+            w += qp_weight[k];
+          }
+        for (int f = 0; f < n_fields; ++f)
+          field[f](c) /= w;
+      }
+    DataOut<2> out;
+    out.attach_dof_handler(dof_handler);
+    std::vector<DataComponentInterpretation::DataComponentInterpretation> vec(
+      2, DataComponentInterpretation::component_is_part_of_vector);
+    out.add_data_vector(solution,
+                        std::vector<std::string>{"displacement_m", "displacement_m"},
+                        DataOut<2>::type_dof_data,
+                        vec);
+    const char *names[n_fields] = {
+      "cell_sigma_rr_Pa", "cell_sigma_zz_Pa", "cell_sigma_tt_Pa", "cell_sigma_rz_Pa", "cell_peeq"};
+    for (int f = 0; f < n_fields; ++f)
+      out.add_data_vector(field[f], names[f], DataOut<2>::type_cell_data);
+    out.build_patches();
+    std::ofstream stream(file);
+    out.write_vtu(stream);
+  }
+
   ImpactResult AxisymmetricImpact::run(const std::string &vtu_file)
   {
     const auto start = std::chrono::steady_clock::now();
@@ -646,6 +777,18 @@ namespace usp::impact_fe
                a_est) +
         format(", contact time %.4g s", t_est));
 
+    // The series during the impact: STEM_step_NNNN.vtu beside VTU_FILE (STEM.vtu).
+    const std::string series_stem =
+      vtu_file.size() > 4 && vtu_file.substr(vtu_file.size() - 4) == ".vtu" ? vtu_file.substr(0, vtu_file.size() - 4)
+                                                                            : vtu_file;
+    const auto write_series_file = [&](double time) {
+      char number[16];
+      std::snprintf(number, sizeof(number), "%04d", int(vtu_series.size()));
+      const std::string file = series_stem + "_step_" + number + ".vtu";
+      write_step_vtu(file);
+      // the .pvd names its files relative to itself
+      vtu_series.emplace_back(time, file.substr(file.find_last_of('/') + 1));
+    };
     const double dt_base = t_est / p.steps_per_contact_time;
     double t = 0, delta = 0, vel = v0, acc = 0, F = 0, dt = dt_base;
     double plastic_work = 0, max_vm = 0, max_peeq = 0, F_peak = 0, delta_max = 0, a_at_peak = 0;
@@ -655,7 +798,8 @@ namespace usp::impact_fe
     res.history_time_s.push_back(0);
     res.history_force_N.push_back(0);
     res.history_penetration_m.push_back(0);
-    Vector<double> u_saved         = solution;
+    Vector<double> u_saved         = solution, u_before = solution;
+    double delta_before            = 0;
     std::vector<char> active_saved = active;
     while (!separated)
       {
@@ -669,6 +813,16 @@ namespace usp::impact_fe
         int its                = 0;
         u_saved                = solution;
         active_saved           = active;
+        // Predictor: the displacement extrapolated along the last increment
+        // in proportion to the change of penetration (clipped near the
+        // turning point, where that ratio is meaningless). Starting Newton
+        // from the converged state instead puts the whole step on the
+        // elastic tangent and costs 3-4 iterations per step.
+        if (res.time_steps > 0 && std::abs(delta - delta_before) > 0)
+          {
+            const double s = std::clamp((delta_new - delta) / (delta - delta_before), -1.0, 2.0);
+            solution.sadd(1 + s, -s, u_before);
+          }
         if (!solve_equilibrium(delta_new, dt, true, its, p.dynamic_target))
           {
             solution = u_saved;
@@ -711,7 +865,9 @@ namespace usp::impact_fe
             F_peak    = F_new;
             a_at_peak = a_now;
           }
-        vel_prev = vel;
+        vel_prev     = vel;
+        u_before     = u_saved;
+        delta_before = delta;
         t += dt;
         delta = delta_new;
         vel   = vel_new;
@@ -726,6 +882,9 @@ namespace usp::impact_fe
         res.history_penetration_m.push_back(delta);
         if (F <= 0 && F_peak > 0 && vel < 0)
           separated = true;
+        if (!vtu_file.empty() && p.vtu_every_steps > 0 &&
+            (res.time_steps % p.vtu_every_steps == 0 || separated))
+          write_series_file(t);
       }
     // The step that ended the contact: the end lies between the last
     // positive-force state (t_b, delta_b, F_b, v_b) and now. F^(2/3) is
@@ -764,6 +923,14 @@ namespace usp::impact_fe
       throw SolverError("impact: the residual state (no contact) did not reach equilibrium");
     res.newton_iterations += its;
     commit_step(plastic_work, max_vm, max_peeq);
+    if (!vtu_file.empty() && p.vtu_every_steps > 0)
+      {
+        // the residual state closes the series, one step after separation
+        write_series_file(t + dt);
+        const std::string pvd = series_stem + "_steps.pvd";
+        std::ofstream stream(pvd);
+        DataOutBase::write_pvd_record(stream, vtu_series);
+      }
 
     if (res.max_contact_radius_m > 0.25 * target_radius)
       throw InputError(
@@ -790,22 +957,51 @@ namespace usp::impact_fe
     res.print_depth_m        = -solution(surface.front().dof);
 
     extract_profiles(res, std::max(a_at_peak, 1e-12), vtu_file);
-    // Peak compressive sigma_rr on the axis, and the depth below it where
-    // the stress turns tensile (linear interpolation between grid points).
-    std::size_t imin = 0;
-    for (std::size_t i = 0; i < res.depth_m.size(); ++i)
-      if (res.sigma_rr_centre_Pa[i] < res.sigma_rr_centre_Pa[imin])
-        imin = i;
-    res.peak_residual_stress_Pa = res.sigma_rr_centre_Pa[imin];
-    res.depth_of_peak_m         = res.depth_m[imin];
-    res.compressive_depth_m     = res.depth_m.back();
-    for (std::size_t i = imin; i + 1 < res.depth_m.size(); ++i)
-      if (res.sigma_rr_centre_Pa[i] < 0 && res.sigma_rr_centre_Pa[i + 1] >= 0)
+    // Peak compressive sigma_rr and the depth below it where the stress
+    // turns tensile (linear interpolation between grid points); the peak
+    // is the vertex of the parabola through the lowest grid point and its
+    // neighbours (the grid's spacing alone moves it by up to 0.4 %).
+    // Measured on the print-averaged profile: the axis value carries a
+    // discretisation layer one cell wide next to r = 0 (sigma_rr dips
+    // there towards the tensile side, by 3 % at 12 cells/a, 8 % at 8) and
+    // converges slowly; the print average converges within 0.3 % from
+    // 8 cells/a on (docs/theory_impact.md, section 5).
+    struct Peak
+    {
+      double stress, depth, compressive_depth;
+    };
+    const auto peak_of = [&](const std::vector<double> &s) {
+      const std::vector<double> &z = res.depth_m;
+      std::size_t imin             = 0;
+      for (std::size_t i = 0; i < z.size(); ++i)
+        if (s[i] < s[imin])
+          imin = i;
+      Peak pk{s[imin], z[imin], z.back()};
+      if (imin > 0 && imin + 1 < z.size())
         {
-          const double s0 = res.sigma_rr_centre_Pa[i], s1 = res.sigma_rr_centre_Pa[i + 1];
-          res.compressive_depth_m = res.depth_m[i] + (res.depth_m[i + 1] - res.depth_m[i]) * s0 / (s0 - s1);
-          break;
+          const double a = s[imin - 1], b = s[imin], c = s[imin + 1], curvature = a - 2 * b + c;
+          if (curvature > 0)
+            {
+              const double x = std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5);
+              pk.stress      = b + 0.5 * x * (c - a) + 0.5 * x * x * curvature;
+              pk.depth       = z[imin] + x * (z[imin + 1] - z[imin]);
+            }
         }
+      for (std::size_t i = imin; i + 1 < z.size(); ++i)
+        if (s[i] < 0 && s[i + 1] >= 0)
+          {
+            pk.compressive_depth = z[i] + (z[i + 1] - z[i]) * s[i] / (s[i] - s[i + 1]);
+            break;
+          }
+      return pk;
+    };
+    const Peak average = peak_of(res.sigma_rr_print_average_Pa), centre = peak_of(res.sigma_rr_centre_Pa);
+    res.peak_residual_stress_Pa        = average.stress;
+    res.depth_of_peak_m                = average.depth;
+    res.compressive_depth_m            = average.compressive_depth;
+    res.peak_centre_residual_stress_Pa = centre.stress;
+    res.depth_of_peak_centre_m         = centre.depth;
+    res.compressive_depth_centre_m     = centre.compressive_depth;
     res.converged   = true;
     res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     log(format("  restitution %.5f, peak force %.5g N, contact time %.5g s, max penetration %.5g m",
@@ -827,6 +1023,12 @@ namespace usp::impact_fe
                time_assembly,
                time_solve,
                double(factorizations)));
+    log(format("  Cholesky: %.3g s in factorisations, %.3g s in solves, factor entries %.4g, %.4g flops each",
+               cholesky.factorize_seconds,
+               cholesky.solve_seconds,
+               cholesky.factor_entries(),
+               cholesky.factorization_flops()) +
+        format("; %.0f solves by CG on a reused factor, %.0f CG iterations", reused_solves, cg_iterations));
     return res;
   }
 

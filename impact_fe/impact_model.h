@@ -15,7 +15,7 @@ namespace usp::impact_fe
   {
     double impact_velocity_m_s = 0, rebound_velocity_m_s = 0, restitution = 0, peak_force_N = 0,
            contact_time_s = 0, max_penetration_m = 0, print_diameter_m = 0, print_depth_m = 0,
-           peak_residual_stress_Pa = 0, // signed, compressive negative (sigma_rr on the axis)
+           peak_residual_stress_Pa = 0, // signed, compressive negative, of sigma_rr_print_average_Pa
       depth_of_peak_m = 0, compressive_depth_m = 0, kinetic_energy_in_J = 0, kinetic_energy_out_J = 0,
            plastic_work_J = 0, elastic_energy_J = 0, wall_time_s = 0;
     int time_steps = 0, newton_iterations = 0, dofs = 0;
@@ -34,6 +34,10 @@ namespace usp::impact_fe
     double estimated_contact_radius_m = 0; // the a priori estimate that sized the mesh
     int step_cuts                     = 0;
     double target_kinetic_energy_J    = 0; // dynamic target: at separation (waves), not in the residual state
+    // The same three measures on the axis profile (sigma_rr_centre_Pa);
+    // the peak on the axis converges slowly with the mesh (see
+    // docs/theory_impact.md, section 5), hence the print average above.
+    double peak_centre_residual_stress_Pa = 0, depth_of_peak_centre_m = 0, compressive_depth_centre_m = 0;
   };
 
   /// Simulates one impact. LOG receives one line per event (may be empty).

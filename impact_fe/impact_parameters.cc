@@ -240,10 +240,11 @@ namespace usp::impact_fe
                       "Uniform cells for depths below this multiple of the estimated contact radius (-).");
     prm.declare_entry(
       "Cells per contact radius",
-      "12",
+      "8",
       Integer(2, 200),
-      "Cells across the estimated contact radius in the fine zone (-). 12: 1.6 % from a 16-cell "
-      "mesh on the peak residual stress (docs/theory_impact.md).");
+      "Cells across the estimated contact radius in the fine zone (-). 8: the peak residual stress "
+      "(of the print-averaged profile) within 0.2 % of 24 cells, the compressive depth, print and "
+      "restitution within 1.2 % (docs/performance.md).");
     prm.declare_entry("Grading ratio",
                       "2.0",
                       Double(1.0, 3.0),
@@ -260,9 +261,11 @@ namespace usp::impact_fe
 
     prm.enter_subsection("Time stepping");
     prm.declare_entry("Steps per contact time",
-                      "25",
+                      "50",
                       Integer(5, 100000),
-                      "Base time step = estimated contact time / this (-); halved near separation.");
+                      "Base time step = estimated contact time / this (-); a quarter of it near "
+                      "separation. 50: the peak residual stress within 0.6 % of 100 steps, 25: 1.4 % "
+                      "(docs/performance.md).");
     prm.declare_entry("Newton tolerance",
                       "1e-6",
                       Double(1e-14, 1e-2),
@@ -292,6 +295,12 @@ namespace usp::impact_fe
                       "Depth of the residual stress profiles (m); uniform grid from the surface.");
     prm.declare_entry("Profile points", "101", Integer(2, 100000), "Points of the depth profiles (-).");
     prm.declare_entry("Write VTU", "true", Bool(), "Write the final fields for ParaView (impact.vtu).");
+    prm.declare_entry("VTU every steps",
+                      "0",
+                      Integer(0, 100000),
+                      "With Write VTU: also write the fields during the impact every this many time steps "
+                      "(impact_step_NNNN.vtu: displacement, cell-averaged stresses and plastic strain; "
+                      "impact_steps.pvd with the times for ParaView) (-). 0: the final fields only.");
     prm.declare_entry("Plots", "true", Bool(), "Make PNG plots with scripts/plot_impact.py.");
     prm.leave_subsection();
   }
@@ -383,6 +392,7 @@ namespace usp::impact_fe
     p.profile_depth_m = prm.get_double("Profile depth");
     p.profile_points  = prm.get_integer("Profile points");
     p.write_vtu       = prm.get_bool("Write VTU");
+    p.vtu_every_steps = prm.get_integer("VTU every steps");
     p.make_plots      = prm.get_bool("Plots");
     prm.leave_subsection();
 

@@ -76,13 +76,13 @@ namespace usp::impact_fe
     double target_size           = 80;  // radius and depth of the target
     double fine_zone_radius      = 1.5; // uniform cells for r < this
     double fine_zone_depth       = 3.0; // and for depth < this
-    int cells_per_contact_radius = 12;
+    int cells_per_contact_radius = 8;
     double grading_ratio         = 2.0; // growth of cell size outside the fine zone
     int refinement_level         = 0;   // global refinements of the whole mesh
     int fe_degree                = 2;
 
     // Time stepping
-    int steps_per_contact_time = 25;   // dt = estimated contact time / this
+    int steps_per_contact_time = 50;   // dt = estimated contact time / this
     double newton_tolerance    = 1e-6; // relative residual
     int max_newton_iterations  = 25;
     int max_step_cuts          = 8;
@@ -93,6 +93,7 @@ namespace usp::impact_fe
     double profile_depth_m = 1e-3;
     int profile_points     = 101;
     bool write_vtu         = true;
+    int vtu_every_steps    = 0; // with write_vtu: fields every this many steps during the impact (0: none)
     bool make_plots        = true;
 
     double shot_radius() const

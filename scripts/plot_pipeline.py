@@ -19,12 +19,15 @@ def main(folder):
         z = f["depth"][:] * 1e6
         v = f["impacts/normal_velocity"][:]
         nodes = f["nodes/velocity"][:]
-        family = f["nodes/sigma_rr_centre"][:] / 1e6
-        avg = f["averaged/sigma_rr_centre"][:] / 1e6
-        low = f["averaged/sigma_rr_centre_band_low"][:] / 1e6
-        high = f["averaged/sigma_rr_centre_band_high"][:] / 1e6
-        mean = f["mean_velocity/sigma_rr_centre"][:] / 1e6
-        rms = f["rms_velocity/sigma_rr_centre"][:] / 1e6
+        name = f.attrs["averaged_profile_dataset"]
+        name = (name.decode() if isinstance(name, bytes) else str(name)).split("/")[-1]
+        where = "averaged over the print" if "print" in name else "on the axis"
+        family = f["nodes/" + name][:] / 1e6
+        avg = f["averaged/" + name][:] / 1e6
+        low = f["averaged/band_low"][:] / 1e6
+        high = f["averaged/band_high"][:] / 1e6
+        mean = f["mean_velocity/" + name][:] / 1e6
+        rms = f["rms_velocity/" + name][:] / 1e6
         vmean = f.attrs["mean_normal_velocity_m_s"]
         vrms = f.attrs["rms_normal_velocity_m_s"]
 
@@ -50,7 +53,7 @@ def main(folder):
     fig.colorbar(sm, ax=ax, label="impact velocity (m/s)")
     ax.invert_yaxis()
     ax.axvline(0, color="k", lw=0.5)
-    ax.set_xlabel("residual sigma_rr on the axis (MPa)")
+    ax.set_xlabel("residual sigma_rr %s (MPa)" % where)
     ax.set_ylabel("depth (um)")
     ax.set_title("profiles at the velocity nodes")
     fig.tight_layout()
@@ -64,7 +67,7 @@ def main(folder):
     ax.plot(rms, z, color="C2", ls=":", label=f"one impact at the rms velocity ({vrms:.2f} m/s)")
     ax.invert_yaxis()
     ax.axvline(0, color="k", lw=0.5)
-    ax.set_xlabel("residual sigma_rr on the axis (MPa)")
+    ax.set_xlabel("residual sigma_rr %s (MPa)" % where)
     ax.set_ylabel("depth (um)")
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -1,12 +1,18 @@
 // bench_dynamics: the speed of the event-driven dynamics (docs/theory_chamber.md).
 //
-//   bench_dynamics [--quick] [--no-fluid] [--no-chamber]
+//   bench_dynamics [--quick] [--no-fluid] [--no-chamber] [--system N_SIDE PACKING] [--shell DELTA_OVER_D]
+//   [--cell EDGE_OVER_D] [--long EVENTS]
 //
 // 1. Elastic hard-sphere fluid, periodic box, N = 4 n^3 (fcc start, Maxwell
 //    velocities, 10 collisions per sphere of equilibration, then 2e6 pair
 //    collisions timed): pair collisions per wall second, other events (cell
 //    crossings) per wall second, peak memory. Each run is a fork()ed child so
 //    that its peak RSS is its own. Medians of 3 runs.
+//    --system: that one system only; --shell: the neighbour shell half-width
+//    in diameters (< 0: cell crossings; default automatic).
+//    --long EVENTS: one run of EVENTS events (default N = 1372 at packing
+//    0.4, or --system's), energy drift, largest overlap and momentum at
+//    every tenth (the "1e8 events without drift or overlap growth").
 // 2. The study's reference scenes (45, 90, 181 shot, 30 s) with the exact and
 //    the fixed-plane sonotrode: wall time, events/s, and what the cheap model
 //    changes in the impact statistics.
@@ -14,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <random>
@@ -43,6 +50,9 @@ namespace
     return u.ru_maxrss / 1024.0; // kB on Linux
   }
 
+  double shell_fraction = 0; // --shell: neighbour shell half-width / D (0: automatic)
+  double cell_fraction  = 0; // --cell: cell edge / D (0: automatic)
+
   FluidResult fluid_run(int n_side, double eta, std::uint64_t seed, std::uint64_t timed_collisions)
   {
     const std::size_t n = 4 * static_cast<std::size_t>(n_side) * n_side * n_side;
@@ -61,6 +71,8 @@ namespace
     p.warm_up_time           = 0;
     p.end_time               = 1e300;
     p.initial_speed          = 0; // replaced below
+    p.neighbour_shell        = shell_fraction * p.shot_diameter;
+    p.cell_size              = cell_fraction * p.shot_diameter;
     p.shot_count             = 0; // no random placement: the lattice comes in set_state
     Simulation sim(p);
     std::vector<Eigen::Vector3d> r, v;
@@ -133,6 +145,79 @@ namespace
     EventCounts counts;
   };
 
+  // One long elastic run (N = 4 n^3 at packing eta, from fcc): relative
+  // energy drift, largest overlap and momentum every events/10 events.
+  void long_run(int n_side, double eta, std::uint64_t events)
+  {
+    const std::size_t n = 4 * static_cast<std::size_t>(n_side) * n_side * n_side;
+    ChamberParameters p;
+    p.shot_count    = n;
+    p.shot_diameter = 1.0;
+    p.shot_density  = 6.0 / M_PI;
+    p.length = p.width = p.height = std::cbrt(n * M_PI / 6 / eta);
+    p.boundary                    = {{Boundary::periodic, Boundary::periodic, Boundary::periodic}};
+    p.gravity                     = 0;
+    p.amplitude                   = 0;
+    for (auto &law : p.restitution)
+      law = RestitutionLaw(1.0, 1e9);
+    p.tangential_restitution = 1;
+    p.elastic_below          = 0;
+    p.warm_up_time           = 0;
+    p.end_time               = 1e300;
+    p.neighbour_shell        = shell_fraction * p.shot_diameter;
+    p.shot_count             = 0;
+    Simulation sim(p);
+    std::vector<Eigen::Vector3d> r, v;
+    const double a           = p.length / n_side;
+    const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+    std::mt19937_64 rng(1);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int i = 0; i < n_side; ++i)
+      for (int j = 0; j < n_side; ++j)
+        for (int k = 0; k < n_side; ++k)
+          for (const auto &b : basis)
+            {
+              r.emplace_back(a * (i + b[0] + 0.25), a * (j + b[1] + 0.25), a * (k + b[2] + 0.25));
+              v.emplace_back(standard_normal(rng), standard_normal(rng), standard_normal(rng));
+              mean += v.back();
+            }
+    for (auto &x : v)
+      x -= mean / double(n);
+    sim.set_state(r, v);
+    const double e0 = sim.kinetic_energy();
+    std::printf("# long elastic run: N = %zu, packing %.2f, %.3g events (collisions + shell exits or cell "
+                "crossings)\n",
+                n,
+                eta,
+                double(events));
+    std::printf("%14s %14s %12s %10s %14s %14s %14s\n",
+                "events",
+                "collisions",
+                "sim_time",
+                "wall_s",
+                "energy_drift",
+                "max_overlap",
+                "momentum");
+    const auto start = std::chrono::steady_clock::now();
+    for (int block = 1; block <= 10; ++block)
+      {
+        while (sim.counts().events() < events / 10 * block)
+          sim.step(1e300);
+        Eigen::Vector3d momentum = Eigen::Vector3d::Zero();
+        for (std::size_t i = 0; i < sim.size(); ++i)
+          momentum += sim.velocity(i);
+        std::printf("%14llu %14llu %12.4f %10.1f %14.3e %14.3e %14.3e\n",
+                    static_cast<unsigned long long>(sim.counts().events()),
+                    static_cast<unsigned long long>(sim.counts().pair),
+                    sim.time(),
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                    (sim.kinetic_energy() - e0) / e0,
+                    sim.max_overlap(),
+                    momentum.norm());
+        std::fflush(stdout);
+      }
+  }
+
   ChamberRun chamber_run(std::size_t shot, SonotrodeModel model, double end_time)
   {
     ChamberParameters p;
@@ -170,9 +255,24 @@ namespace
 int main(int argc, char **argv)
 {
   bool quick = false, fluid = true, chamber = true;
+  int only_side             = 0;
+  std::uint64_t long_events = 0;
+  double only_eta           = 0;
   for (int i = 1; i < argc; ++i)
     {
-      if (!std::strcmp(argv[i], "--quick"))
+      if (!std::strcmp(argv[i], "--system") && i + 2 < argc)
+        {
+          only_side = std::atoi(argv[++i]);
+          only_eta  = std::atof(argv[++i]);
+          chamber   = false;
+        }
+      else if (!std::strcmp(argv[i], "--long") && i + 1 < argc)
+        long_events = static_cast<std::uint64_t>(std::atof(argv[++i]));
+      else if (!std::strcmp(argv[i], "--cell") && i + 1 < argc)
+        cell_fraction = std::atof(argv[++i]);
+      else if (!std::strcmp(argv[i], "--shell") && i + 1 < argc)
+        shell_fraction = std::atof(argv[++i]);
+      else if (!std::strcmp(argv[i], "--quick"))
         quick = true;
       else if (!std::strcmp(argv[i], "--no-fluid"))
         fluid = false;
@@ -180,9 +280,15 @@ int main(int argc, char **argv)
         chamber = false;
       else
         {
-          std::printf("usage: bench_dynamics [--quick] [--no-fluid] [--no-chamber]\n");
+          std::printf("usage: bench_dynamics [--quick] [--no-fluid] [--no-chamber] [--system N_SIDE PACKING] "
+                      "[--shell DELTA_OVER_D] [--cell EDGE_OVER_D] [--long EVENTS]\n");
           return 2;
         }
+    }
+  if (long_events > 0)
+    {
+      long_run(only_side > 0 ? only_side : 7, only_side > 0 ? only_eta : 0.4, long_events);
+      return 0;
     }
   if (fluid)
     {
@@ -199,9 +305,13 @@ int main(int argc, char **argv)
                   "events/s",
                   "peak_MB",
                   "queue/N");
-      const std::vector<int> sides = quick ? std::vector<int>{7, 20} : std::vector<int>{7, 14, 20, 29};
+      const std::vector<int> sides = only_side > 0 ? std::vector<int>{only_side}
+                                     : quick       ? std::vector<int>{7, 20}
+                                                   : std::vector<int>{7, 14, 20, 29};
+      const std::vector<double> etas =
+        only_side > 0 ? std::vector<double>{only_eta} : std::vector<double>{0.1, 0.4};
       for (int n_side : sides)
-        for (double eta : {0.1, 0.4})
+        for (double eta : etas)
           {
             FluidResult r[3];
             for (int k = 0; k < 3; ++k)

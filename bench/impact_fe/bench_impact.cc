@@ -6,6 +6,7 @@
 //   bench_impact one [ENTRY=VALUE...] one impact with the given entries, all results printed
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -39,6 +40,7 @@ namespace
     h("print_diameter_m", r.print_diameter_m);
     h("print_depth_m", r.print_depth_m);
     h("peak_residual_stress_Pa", r.peak_residual_stress_Pa);
+    h("peak_centre_residual_stress_Pa", r.peak_centre_residual_stress_Pa);
     h("depth_of_peak_m", r.depth_of_peak_m);
     h("compressive_depth_m", r.compressive_depth_m);
     h("kinetic_energy_in_J", r.kinetic_energy_in_J);
@@ -73,108 +75,115 @@ int main(int argc, char **argv)
           return 0;
         }
       // Mesh levels (cells per estimated contact radius) at the default time
-      // step against the finest mesh; time steps on the default mesh against
-      // the smallest step; the grading outside the fine zone.
+      // step against the Richardson extrapolation of the three finest
+      // meshes; time steps on the default mesh against the smallest step.
       struct Case
       {
         int cells, steps;
-        double grading;
-        int reference; // index of the reference case
       };
-      // rows 1-5: mesh (reference row 5); rows 6-8: time step (reference row 8)
-      std::vector<Case> cases = {{4, 25, 2.0, 4},
-                                 {6, 25, 2.0, 4},
-                                 {8, 25, 2.0, 4},
-                                 {12, 25, 2.0, 4},
-                                 {16, 25, 2.0, 4},
-                                 {12, 12, 2.0, 7},
-                                 {12, 25, 2.0, 7},
-                                 {12, 50, 2.0, 7},
-                                 {12, 25, 1.5, 4}};
+      const int mesh_rows          = 6; // rows 1-6: mesh; the rest: time steps on 8 cells/a
+      std::vector<Case> cases      = {{4, 25}, {6, 25}, {8, 25}, {12, 25}, {16, 25}, {24, 25},
+                                      {8, 12}, {8, 50}, {8, 100}};
       if (!args.empty() && args[0] == "quick")
-        cases = {{4, 50, 1.5, 2}, {6, 50, 1.5, 2}, {8, 50, 1.5, 2}};
+        cases = {{4, 25}, {6, 25}, {8, 25}};
       std::vector<ImpactResult> rs;
+      std::vector<double> cpu;
       for (const auto &c : cases)
         {
-          const ImpactParameters p = make({"Mesh/Cells per contact radius=" + std::to_string(c.cells),
-                                           "Time stepping/Steps per contact time=" + std::to_string(c.steps),
-                                           "Mesh/Grading ratio=" + std::to_string(c.grading)});
+          const ImpactParameters p   = make({"Mesh/Cells per contact radius=" + std::to_string(c.cells),
+                                             "Time stepping/Steps per contact time=" + std::to_string(c.steps)});
+          const std::clock_t start = std::clock();
           rs.push_back(simulate_impact(p, p.impact_velocity_m_s));
+          cpu.push_back(double(std::clock() - start) / CLOCKS_PER_SEC);
           std::fprintf(stderr,
-                       "cells %d steps %d grading %.2f: %.2f s\n",
+                       "cells %d steps %d: %.2f s wall, %.2f s cpu\n",
                        c.cells,
                        c.steps,
-                       c.grading,
-                       rs.back().wall_time_s);
+                       rs.back().wall_time_s,
+                       cpu.back());
         }
       const auto err = [](double a, double b) { return 100 * std::abs(a - b) / std::abs(b); };
-      std::printf("3 mm rigid 100Cr6 shot, 3 m/s, Al2024-T351 (Johnson-Cook); errors in %% against the "
-                  "reference row\n");
-      std::printf(
-        "| cells/a | steps/t_c | grading | dofs | steps | Newton | wall s | peak sigma_rr MPa | err | "
-        "compr. depth um | err | print diam um | err | restitution | err | ref |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      // Richardson extrapolation from three meshes h1 > h2 > h3: f = f_inf + c h^q,
+      // q by bisection; NaN when the three values admit no order in (0.1, 6).
+      const auto richardson = [](double h1, double h2, double h3, double f1, double f2, double f3, double &q) {
+        const auto g = [&](double x) {
+          return (f1 - f2) / (std::pow(h1, x) - std::pow(h2, x)) - (f2 - f3) / (std::pow(h2, x) - std::pow(h3, x));
+        };
+        double lo = 0.1, hi = 6;
+        if (g(lo) * g(hi) > 0)
+          {
+            q = std::nan("");
+            return std::nan("");
+          }
+        for (int it = 0; it < 100; ++it)
+          {
+            const double mid                = 0.5 * (lo + hi);
+            (g(lo) * g(mid) <= 0 ? hi : lo) = mid;
+          }
+        q              = 0.5 * (lo + hi);
+        const double c = (f2 - f3) / (std::pow(h2, q) - std::pow(h3, q));
+        return f3 - c * std::pow(h3, q);
+      };
+      const bool full = int(rs.size()) > mesh_rows;
+      const int n_mesh = full ? mesh_rows : int(rs.size());
+      double ref_avg = rs[n_mesh - 1].peak_residual_stress_Pa, ref_ctr = rs[n_mesh - 1].peak_centre_residual_stress_Pa;
+      std::string ref_note = "the finest mesh";
+      if (n_mesh >= 3)
+        {
+          double q_avg = 0, q_ctr = 0;
+          const ImpactResult &a = rs[n_mesh - 3], &b = rs[n_mesh - 2], &c = rs[n_mesh - 1];
+          const double h1 = 1.0 / cases[n_mesh - 3].cells, h2 = 1.0 / cases[n_mesh - 2].cells,
+                       h3 = 1.0 / cases[n_mesh - 1].cells;
+          const double x_avg = richardson(h1, h2, h3, a.peak_residual_stress_Pa, b.peak_residual_stress_Pa,
+                                          c.peak_residual_stress_Pa, q_avg);
+          const double x_ctr = richardson(h1, h2, h3, a.peak_centre_residual_stress_Pa,
+                                          b.peak_centre_residual_stress_Pa, c.peak_centre_residual_stress_Pa, q_ctr);
+          std::printf("Richardson from %d, %d, %d cells/a: print average peak: order %.2f, extrapolated %.2f MPa; "
+                      "axis peak: order %.2f, extrapolated %.2f MPa (nan: the three values admit no order in "
+                      "(0.1, 6), not asymptotic; the finest mesh is then the reference)\n",
+                      cases[n_mesh - 3].cells, cases[n_mesh - 2].cells, cases[n_mesh - 1].cells, q_avg,
+                      x_avg / 1e6, q_ctr, x_ctr / 1e6);
+          if (std::isfinite(x_avg))
+            {
+              ref_avg  = x_avg;
+              ref_note = "the Richardson extrapolation (print average)";
+            }
+          if (std::isfinite(x_ctr))
+            ref_ctr = x_ctr;
+        }
+      std::printf("\n3 mm rigid 100Cr6 shot, 3 m/s, Al2024-T351 (Johnson-Cook). Mesh rows: errors against %s "
+                  "for the peaks, against the finest mesh for the rest; time-step rows: against the smallest "
+                  "step. cpu = process CPU time (the machine is shared, wall time is not reliable).\n",
+                  ref_note.c_str());
+      std::printf("| cells/a | steps/t_c | dofs | steps | Newton | cpu s | wall s | peak sigma_rr print avg MPa | err %% | "
+                  "peak on axis MPa | err %% | compr. depth um | err %% | print diam um | err %% | restitution | "
+                  "err %% |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
       for (std::size_t i = 0; i < rs.size(); ++i)
         {
-          const ImpactResult &r = rs[i], &ref = rs[cases[i].reference];
-          std::printf("| %d | %d | %.1f | %d | %d | %d | %.2f | %.2f | %.2f | %.1f | %.2f | %.1f | %.2f | "
-                      "%.4f | %.2f | %d |\n",
+          const bool mesh_row    = int(i) < n_mesh;
+          const ImpactResult &r  = rs[i];
+          const ImpactResult &rf = mesh_row ? rs[n_mesh - 1] : rs.back();
+          const double pa = mesh_row ? ref_avg : rf.peak_residual_stress_Pa;
+          const double pc = mesh_row ? ref_ctr : rf.peak_centre_residual_stress_Pa;
+          std::printf("| %d | %d | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f | %.2f | %.1f | "
+                      "%.2f | %.4f | %.2f |\n",
                       cases[i].cells,
                       cases[i].steps,
-                      cases[i].grading,
                       r.dofs,
                       r.time_steps,
                       r.newton_iterations,
+                      cpu[i],
                       r.wall_time_s,
                       r.peak_residual_stress_Pa / 1e6,
-                      err(r.peak_residual_stress_Pa, ref.peak_residual_stress_Pa),
+                      err(r.peak_residual_stress_Pa, pa),
+                      r.peak_centre_residual_stress_Pa / 1e6,
+                      err(r.peak_centre_residual_stress_Pa, pc),
                       r.compressive_depth_m * 1e6,
-                      err(r.compressive_depth_m, ref.compressive_depth_m),
+                      err(r.compressive_depth_m, rf.compressive_depth_m),
                       r.print_diameter_m * 1e6,
-                      err(r.print_diameter_m, ref.print_diameter_m),
+                      err(r.print_diameter_m, rf.print_diameter_m),
                       r.restitution,
-                      err(r.restitution, ref.restitution),
-                      cases[i].reference + 1);
-        }
-      // Richardson extrapolation of the peak residual stress from the mesh
-      // rows 8, 12, 16 cells/a: f = f_inf + c h^q solved for q by bisection.
-      if (cases.size() > 4)
-        {
-          const double f1 = rs[2].peak_residual_stress_Pa, f2 = rs[3].peak_residual_stress_Pa,
-                       f3 = rs[4].peak_residual_stress_Pa;
-          // h = 1/8, 1/12, 1/16: solve f = f_inf + c h^q by bisection on q
-          const double h1 = 1.0 / 8, h2 = 1.0 / 12, h3 = 1.0 / 16;
-          double lo = 0.1, hi = 6;
-          const auto g = [&](double q) {
-            return (f1 - f2) / (std::pow(h1, q) - std::pow(h2, q)) -
-                   (f2 - f3) / (std::pow(h2, q) - std::pow(h3, q));
-          };
-          if (g(lo) * g(hi) > 0)
-            {
-              std::printf(
-                "\nRichardson (8, 12, 16 cells/a): no consistent order in (0.1, 6): the sequence %.2f, "
-                "%.2f, %.2f MPa is not asymptotic\n",
-                f1 / 1e6,
-                f2 / 1e6,
-                f3 / 1e6);
-              return 0;
-            }
-          for (int it = 0; it < 100; ++it)
-            {
-              const double mid                = 0.5 * (lo + hi);
-              (g(lo) * g(mid) <= 0 ? hi : lo) = mid;
-            }
-          const double q    = 0.5 * (lo + hi);
-          const double c    = (f2 - f3) / (std::pow(h2, q) - std::pow(h3, q));
-          const double finf = f3 - c * std::pow(h3, q);
-          std::printf(
-            "\nRichardson (8, 12, 16 cells/a): observed order %.2f, extrapolated peak %.2f MPa; errors "
-            "against it: 8 cells %.2f %%, 12 cells %.2f %%, 16 cells %.2f %%\n",
-            q,
-            finf / 1e6,
-            err(f1, finf),
-            err(f2, finf),
-            err(f3, finf));
+                      err(r.restitution, rf.restitution));
         }
       return 0;
     }

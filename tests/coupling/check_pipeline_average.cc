@@ -1,7 +1,9 @@
 // Reads a pipeline run folder and recomputes the impact-averaged profile
 // independently of the pipeline's code: each impact's profile is
 // interpolated from the two node profiles around its velocity, then the
-// profiles are averaged. Must match averaged/sigma_rr_centre.
+// profiles are averaged. Must match averaged/sigma_rr_centre (and the
+// print-averaged profile its own average); the cell profiles of the maps
+// must add back to the averaged profile the run chose (stress_profile).
 #include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
@@ -11,14 +13,18 @@
 
 static std::string run_folder;
 
-TEST(PipelineOutput, AverageRecomputedFromNodeProfiles)
+class PipelineOutput : public ::testing::TestWithParam<std::string>
+{
+};
+
+TEST_P(PipelineOutput, AverageRecomputedFromNodeProfiles)
 {
   usp::H5Reader r(run_folder + "/pipeline.h5");
   const auto v     = r.read("impacts/normal_velocity");
   const auto nodes = r.read("nodes/velocity");
   std::size_t K, J;
-  const auto profiles = r.read_matrix("nodes/sigma_rr_centre", K, J);
-  const auto averaged = r.read("averaged/sigma_rr_centre");
+  const auto profiles = r.read_matrix("nodes/" + GetParam(), K, J);
+  const auto averaged = r.read("averaged/" + GetParam());
   ASSERT_EQ(K, nodes.size());
   ASSERT_EQ(J, averaged.size());
   ASSERT_GE(K, 2u);
@@ -55,15 +61,20 @@ TEST(PipelineOutput, AverageRecomputedFromNodeProfiles)
     }
 }
 
-TEST(PipelineOutput, CellAveragesAddBackToTheSampleAverage)
+INSTANTIATE_TEST_SUITE_P(Profiles,
+                         PipelineOutput,
+                         ::testing::Values(std::string("sigma_rr_centre"),
+                                           std::string("sigma_rr_print_average")));
+
+TEST(PipelineMaps, CellAveragesAddBackToTheSampleAverage)
 {
   usp::H5Reader r(run_folder + "/pipeline.h5");
   if (!r.has("maps/impacts"))
     GTEST_SKIP() << "no maps in this run";
   std::size_t ny, nx, cells, J;
   const auto impacts  = r.read_matrix("maps/impacts", ny, nx);
-  const auto profiles = r.read_matrix("maps/sigma_rr_centre", cells, J);
-  const auto averaged = r.read("averaged/sigma_rr_centre");
+  const auto profiles = r.read_matrix("maps/sigma_rr", cells, J);
+  const auto averaged = r.read(r.attribute("averaged_profile_dataset"));
   ASSERT_EQ(cells, nx * ny);
   ASSERT_EQ(J, averaged.size());
   double n = 0, scale = 0;

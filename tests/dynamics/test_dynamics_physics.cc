@@ -104,22 +104,26 @@ TEST(ElasticGas, EnergyConservedOverAMillionEvents)
 // 64 N + 1e5 events and the calendar is rebuilt: nothing physical may change.
 TEST(ElasticGas, ReorderingKeepsTheInvariants)
 {
-  auto p = gas_parameters(4 * 11 * 11 * 11, 0.28, 1.0);
-  Simulation sim(p);
-  sim.set_state(fcc(11, p.length), maxwellian(sim.size(), 3));
-  const double e0          = sim.kinetic_energy();
-  const Eigen::Vector3d v7 = sim.velocity(7);
-  sim.run_until(1e-9); // a few events only: shot 7 still flies freely
-  EXPECT_TRUE(v7.isApprox(sim.velocity(7)));
-  while (sim.counts().events() < 1200000) // two reorderings
-    ASSERT_TRUE(sim.step(1e9));
-  EXPECT_LT(std::abs(sim.kinetic_energy() - e0) / e0, 1e-10);
-  EXPECT_LT(sim.max_overlap(), 1e-10);
-  EXPECT_TRUE(sim.calendar_consistent());
-  Eigen::Vector3d momentum = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < sim.size(); ++i)
-    momentum += sim.velocity(i);
-  EXPECT_LT(momentum.norm(), 1e-9 * std::sqrt(double(sim.size())));
+  for (double shell : {0.0, 0.25}) // the cell list (automatic at 0.28), neighbour lists
+    {
+      auto p            = gas_parameters(4 * 11 * 11 * 11, 0.28, 1.0);
+      p.neighbour_shell = shell * p.shot_diameter;
+      Simulation sim(p);
+      sim.set_state(fcc(11, p.length), maxwellian(sim.size(), 3));
+      const double e0          = sim.kinetic_energy();
+      const Eigen::Vector3d v7 = sim.velocity(7);
+      sim.run_until(1e-9); // a few events only: shot 7 still flies freely
+      EXPECT_TRUE(v7.isApprox(sim.velocity(7)));
+      while (sim.counts().events() < 1200000) // two reorderings
+        ASSERT_TRUE(sim.step(1e9));
+      EXPECT_LT(std::abs(sim.kinetic_energy() - e0) / e0, 1e-10);
+      EXPECT_LT(sim.max_overlap(), 1e-10);
+      EXPECT_TRUE(sim.calendar_consistent());
+      Eigen::Vector3d momentum = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < sim.size(); ++i)
+        momentum += sim.velocity(i);
+      EXPECT_LT(momentum.norm(), 1e-9 * std::sqrt(double(sim.size())));
+    }
 }
 
 TEST(ElasticGas, RelaxesToMaxwellBoltzmann)
@@ -148,42 +152,137 @@ TEST(ElasticGas, RelaxesToMaxwellBoltzmann)
   EXPECT_LT(d, 1.95 / std::sqrt(double(u.size()))) << "KS distance " << d;
 }
 
+namespace
+{
+  // Collision rate and compressibility against Enskog with the
+  // Carnahan-Starling contact value, within 2 %; shell as in
+  // ChamberParameters::neighbour_shell (0: automatic, < 0: cell crossings).
+  void check_enskog(double eta, double shell)
+  {
+    auto p            = gas_parameters(4 * 8 * 8 * 8, eta, 1.0);
+    p.neighbour_shell = shell * p.shot_diameter;
+    p.shot_count      = 0; // the lattice comes in set_state (random placement stops at 0.3)
+    Simulation sim(p);
+    sim.set_state(fcc(8, p.length), maxwellian(4 * 8 * 8 * 8, 5));
+    while (sim.counts().pair < 30 * sim.size()) // melt the lattice, equilibrate
+      ASSERT_TRUE(sim.step(1e9));
+    // Measure from here: a new window starts at the current time.
+    const double t0            = sim.time();
+    const std::uint64_t pairs0 = sim.counts().pair;
+    const double virial0       = sim.balance().pair_virial;
+    double kT_sum              = 0;
+    int kT_samples             = 0;
+    while (sim.counts().pair < pairs0 + 150 * sim.size())
+      {
+        ASSERT_TRUE(sim.step(1e9));
+        if (sim.counts().pair % 10000 == 0)
+          {
+            kT_sum += temperature(sim);
+            ++kT_samples;
+          }
+      }
+    const double t = sim.time() - t0, N = sim.size(), V = std::pow(p.length, 3), m = p.shot_mass();
+    const double kT       = kT_sum / kT_samples;
+    const double rate     = 2.0 * (sim.counts().pair - pairs0) / (N * t);
+    const double expected = enskog_frequency(N / V, p.shot_diameter, kT, m, eta);
+    std::printf("[ measured ] collision rate / Enskog-CS %.4f\n", rate / expected);
+    EXPECT_NEAR(rate / expected, 1.0, 0.02) << "collision rate " << rate << " 1/s, Enskog-CS " << expected;
+    // P V = N k T + virial / (3 t): Z = 1 + 4 eta g(sigma).
+    const double Z = 1.0 + (sim.balance().pair_virial - virial0) / (3.0 * t * N * kT);
+    std::printf("[ measured ] Z = %.4f, Carnahan-Starling %.4f, ratio %.4f\n",
+                Z,
+                1 + 4 * eta * g_contact_cs(eta),
+                Z / (1 + 4 * eta * g_contact_cs(eta)));
+    EXPECT_NEAR(Z / (1 + 4 * eta * g_contact_cs(eta)), 1.0, 0.02) << "compressibility " << Z;
+  }
+} // namespace
+
 TEST(ElasticGas, EnskogCollisionRateAndPressure)
 {
-  const double eta = 0.25;
-  auto p           = gas_parameters(4 * 8 * 8 * 8, eta, 1.0);
-  Simulation sim(p);
-  sim.set_state(fcc(8, p.length), maxwellian(sim.size(), 5));
-  while (sim.counts().pair < 30 * sim.size()) // melt the lattice, equilibrate
-    ASSERT_TRUE(sim.step(1e9));
-  // Measure from here: a new window starts at the current time.
-  const double t0            = sim.time();
-  const std::uint64_t pairs0 = sim.counts().pair;
-  const double virial0       = sim.balance().pair_virial;
-  double kT_sum              = 0;
-  int kT_samples             = 0;
-  while (sim.counts().pair < pairs0 + 150 * sim.size())
+  check_enskog(0.25, 0); // cell crossings (automatic below packing 0.3)
+}
+
+// The same at packing 0.4, where the neighbour lists are the automatic choice.
+TEST(ElasticGas, EnskogWithNeighbourLists)
+{
+  check_enskog(0.4, 0);
+}
+
+// Neighbour lists (shell 0.25 D), the plain cell list and a wide shell find
+// the same events: the same collision sequence and positions to round-off
+// over about one collision per sphere (chaos amplifies round-off beyond).
+TEST(ElasticGas, NeighbourListsAgreeWithCells)
+{
+  std::vector<Eigen::Vector3d> r_ref;
+  std::uint64_t pairs_ref = 0;
+  for (double shell : {-1.0, 0.25, 0.6})
     {
-      ASSERT_TRUE(sim.step(1e9));
-      if (sim.counts().pair % 10000 == 0)
+      auto p            = gas_parameters(4 * 7 * 7 * 7, 0.4, 1.0);
+      p.neighbour_shell = shell * p.shot_diameter;
+      p.shot_count      = 0;
+      Simulation sim(p);
+      sim.set_state(fcc(7, p.length), maxwellian(4 * 7 * 7 * 7, 11));
+      sim.run_until(2e-4); // about 700 collisions
+      std::vector<Eigen::Vector3d> r;
+      for (std::size_t i = 0; i < sim.size(); ++i)
+        r.push_back(sim.position(i));
+      if (r_ref.empty())
         {
-          kT_sum += temperature(sim);
-          ++kT_samples;
+          r_ref     = r;
+          pairs_ref = sim.counts().pair;
+          EXPECT_GT(pairs_ref, 300u);
+          continue;
         }
+      EXPECT_EQ(sim.counts().pair, pairs_ref) << "shell " << shell;
+      double worst = 0;
+      for (std::size_t i = 0; i < r.size(); ++i)
+        {
+          Eigen::Vector3d d = r[i] - r_ref[i];
+          for (int k = 0; k < 3; ++k)
+            d[k] -= p.length * std::round(d[k] / p.length);
+          worst = std::max(worst, d.norm());
+        }
+      EXPECT_LT(worst, 1e-9 * p.shot_diameter) << "shell " << shell;
+      EXPECT_TRUE(sim.calendar_consistent());
     }
-  const double t = sim.time() - t0, N = sim.size(), V = std::pow(p.length, 3), m = p.shot_mass();
-  const double kT       = kT_sum / kT_samples;
-  const double rate     = 2.0 * (sim.counts().pair - pairs0) / (N * t);
-  const double expected = enskog_frequency(N / V, p.shot_diameter, kT, m, eta);
-  std::printf("[ measured ] collision rate / Enskog-CS %.4f\n", rate / expected);
-  EXPECT_NEAR(rate / expected, 1.0, 0.02) << "collision rate " << rate << " 1/s, Enskog-CS " << expected;
-  // P V = N k T + virial / (3 t): Z = 1 + 4 eta g(sigma).
-  const double Z = 1.0 + (sim.balance().pair_virial - virial0) / (3.0 * t * N * kT);
-  std::printf("[ measured ] Z = %.4f, Carnahan-Starling %.4f, ratio %.4f\n",
-              Z,
-              1 + 4 * eta * g_contact_cs(eta),
-              Z / (1 + 4 * eta * g_contact_cs(eta)));
-  EXPECT_NEAR(Z / (1 + 4 * eta * g_contact_cs(eta)), 1.0, 0.02) << "compressibility " << Z;
+}
+
+// 6. A long run with the neighbour lists (N = 1372, packing 0.4): 1e7 events
+// (the largest count that fits in about a minute on this shared machine;
+// bench_dynamics --long 1e8 does the 1e8) with the energy to 1e-10
+// relative, no overlap above 1e-10 D and the momentum at round-off, checked
+// at every tenth; the overlap does not grow.
+TEST(LongRun, TenMillionEventsWithoutDriftOrOverlap)
+{
+  auto p       = gas_parameters(4 * 7 * 7 * 7, 0.4, 1.0);
+  p.shot_count = 0;
+  Simulation sim(p);
+  sim.set_state(fcc(7, p.length), maxwellian(4 * 7 * 7 * 7, 13));
+  const double e0           = sim.kinetic_energy();
+  const std::uint64_t total = 10000000;
+  double first_overlap      = -1;
+  for (int block = 1; block <= 10; ++block)
+    {
+      while (sim.counts().events() < total / 10 * block)
+        ASSERT_TRUE(sim.step(1e9));
+      const double drift       = std::abs(sim.kinetic_energy() - e0) / e0;
+      const double overlap     = sim.max_overlap();
+      Eigen::Vector3d momentum = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < sim.size(); ++i)
+        momentum += sim.velocity(i);
+      std::printf("[ measured ] %llu events: energy drift %.3e, max overlap %.3e, |momentum| %.3e\n",
+                  static_cast<unsigned long long>(sim.counts().events()),
+                  drift,
+                  overlap,
+                  momentum.norm());
+      EXPECT_LT(drift, 1e-10);
+      EXPECT_LT(overlap, 1e-10);
+      EXPECT_LT(momentum.norm(), 1e-9 * std::sqrt(double(sim.size())));
+      if (first_overlap < 0)
+        first_overlap = overlap;
+    }
+  EXPECT_LE(sim.max_overlap(), std::max(first_overlap * 10, 1e-12)); // no growth
+  EXPECT_TRUE(sim.calendar_consistent());
 }
 
 // 2. Free cooling at e = 0.9: T(t) = T0 / (1 + t/t0)^2 with
@@ -314,55 +413,61 @@ TEST(VibratingPlate, PeriodOneOrbitStableWhereTheorySays)
 // e = 0.3 shot resting on the plate; still plate, then the sonotrode.
 TEST(CollapseBait, DenseInelasticBedNeverStalls)
 {
-  for (double amplitude : {0.0, 50e-6})
-    {
-      ChamberParameters p;
-      const int nx = 8, layers = 3;
-      p.shot_count   = nx * nx * layers;
-      const double D = p.shot_diameter, a = D * (1 + 1e-6);
-      p.length = p.width = nx * a + 1e-6;
-      p.height           = 0.03;
-      p.amplitude        = amplitude;
-      for (auto &law : p.restitution)
-        law = RestitutionLaw(0.3, 1e9);
-      p.warm_up_time = 0;
-      Simulation sim(p);
-      std::vector<Eigen::Vector3d> r, v;
-      std::mt19937_64 rng(1);
-      for (int l = 0; l < layers; ++l)
-        for (int j = 0; j < nx; ++j)
-          for (int i = 0; i < nx; ++i)
-            {
-              r.emplace_back((i + 0.5) * a, (j + 0.5) * a, 0.5 * D + amplitude + 1e-9 + l * a);
-              v.emplace_back(1e-3 * (uniform01(rng) - 0.5), 1e-3 * (uniform01(rng) - 0.5), 0.0);
-            }
-      sim.set_state(r, v);
-      const auto start = std::chrono::steady_clock::now();
-      double worst_gap = 1, worst_overlap = 0;
-      const double t_end = amplitude > 0 ? 0.2 : 0.005;
-      for (int k = 1; k <= 20; ++k)
-        {
-          sim.run_until(t_end * k / 20);
-          worst_gap     = std::min(worst_gap, sim.min_plate_gap());
-          worst_overlap = std::max(worst_overlap, sim.max_overlap());
-          ASSERT_FALSE(sim.outside_box(1e-9 * D));
-          ASSERT_TRUE(sim.calendar_consistent());
-        }
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::printf("[ measured ] bed A = %g m: %llu events in %g s simulated, %.2f s wall, min gap %.3g m, "
-                  "max overlap %.3g\n",
-                  amplitude,
-                  static_cast<unsigned long long>(sim.counts().events()),
-                  t_end,
-                  wall,
-                  worst_gap,
-                  worst_overlap);
-      EXPECT_DOUBLE_EQ(sim.time(), t_end);
-      EXPECT_GT(worst_gap, -1e-9 * D) << "a shot went below the plate, A = " << amplitude;
-      EXPECT_LT(worst_overlap, 1e-9) << "A = " << amplitude;
-      // Bounded event rate: the regularisation caps it near g / (2 u) per contact.
-      EXPECT_LT(sim.counts().events() / t_end, 1e9) << "A = " << amplitude;
-    }
+  // Both pair searches: the automatic cell list (global packing 0.16) and
+  // neighbour lists (shell 0.3 D) forced, where the bed is dense.
+  for (double shell : {0.0, 0.3})
+    for (double amplitude : {0.0, 50e-6})
+      {
+        ChamberParameters p;
+        p.neighbour_shell = shell * p.shot_diameter;
+        const int nx = 8, layers = 3;
+        p.shot_count   = nx * nx * layers;
+        const double D = p.shot_diameter, a = D * (1 + 1e-6);
+        p.length = p.width = nx * a + 1e-6;
+        p.height           = 0.03;
+        p.amplitude        = amplitude;
+        for (auto &law : p.restitution)
+          law = RestitutionLaw(0.3, 1e9);
+        p.warm_up_time = 0;
+        Simulation sim(p);
+        std::vector<Eigen::Vector3d> r, v;
+        std::mt19937_64 rng(1);
+        for (int l = 0; l < layers; ++l)
+          for (int j = 0; j < nx; ++j)
+            for (int i = 0; i < nx; ++i)
+              {
+                r.emplace_back((i + 0.5) * a, (j + 0.5) * a, 0.5 * D + amplitude + 1e-9 + l * a);
+                v.emplace_back(1e-3 * (uniform01(rng) - 0.5), 1e-3 * (uniform01(rng) - 0.5), 0.0);
+              }
+        sim.set_state(r, v);
+        const auto start = std::chrono::steady_clock::now();
+        double worst_gap = 1, worst_overlap = 0;
+        const double t_end = amplitude > 0 ? 0.2 : 0.005;
+        for (int k = 1; k <= 20; ++k)
+          {
+            sim.run_until(t_end * k / 20);
+            worst_gap     = std::min(worst_gap, sim.min_plate_gap());
+            worst_overlap = std::max(worst_overlap, sim.max_overlap());
+            ASSERT_FALSE(sim.outside_box(1e-9 * D));
+            ASSERT_TRUE(sim.calendar_consistent());
+          }
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::printf("[ measured ] shell %g D, bed A = %g m: %llu events in %g s simulated, %.2f s wall, min "
+                    "gap %.3g m, "
+                    "max overlap %.3g\n",
+                    shell,
+                    amplitude,
+                    static_cast<unsigned long long>(sim.counts().events()),
+                    t_end,
+                    wall,
+                    worst_gap,
+                    worst_overlap);
+        EXPECT_DOUBLE_EQ(sim.time(), t_end);
+        EXPECT_GT(worst_gap, -1e-9 * D) << "a shot went below the plate, A = " << amplitude;
+        EXPECT_LT(worst_overlap, 1e-9) << "A = " << amplitude;
+        // Bounded event rate: the regularisation caps it near g / (2 u) per contact.
+        EXPECT_LT(sim.counts().events() / t_end, 1e9) << "A = " << amplitude;
+      }
 }
 
 // 5. Grazing and simultaneous events.
@@ -483,6 +588,44 @@ TEST(Chamber, BalancesAndRegularisationIndependence)
 // Rough spheres: a perfectly rough elastic gas (e = 1, beta = 1, no slip)
 // conserves translational plus rotational energy and shares it equally
 // between the 3 + 3 degrees of freedom (equipartition); in the chamber the
+
+// The 181-shot scene with neighbour lists forced (shell 0.3 D; the automatic
+// choice there is the cell list): gravity, walls and the exact sonotrode
+// with shell-exit events. No shot leaves the box or goes below the plate, no
+// overlap, the energy ledger closes to round-off, the calendar stays whole,
+// and the impact rate agrees with the cell-list run within 15 % (two
+// chaotic runs of 2 s: the rates differ by a few per cent).
+TEST(Chamber, NeighbourListsInTheChamber)
+{
+  std::size_t impacts[2] = {0, 0};
+  for (int mode = 0; mode < 2; ++mode)
+    {
+      ChamberParameters p;
+      p.shot_count      = 181;
+      p.end_time        = 2.5;
+      p.warm_up_time    = 0.5;
+      p.neighbour_shell = mode == 0 ? -1.0 : 0.3 * p.shot_diameter;
+      Simulation sim(p);
+      for (int k = 1; k <= 10; ++k)
+        {
+          sim.run_until(p.end_time * k / 10);
+          ASSERT_FALSE(sim.outside_box(1e-9 * p.shot_diameter));
+          ASSERT_GT(sim.min_plate_gap(), -1e-9 * p.shot_diameter);
+          ASSERT_LT(sim.max_overlap(), 1e-9);
+          ASSERT_TRUE(sim.calendar_consistent());
+        }
+      const double e = sim.kinetic_energy() + sim.potential_energy();
+      EXPECT_LT(std::abs(sim.energy_ledger_residual()), 1e-9 * e);
+      impacts[mode] = sim.impacts().size();
+      std::printf("[ measured ] %s: %zu sample impacts, %llu events\n",
+                  mode == 0 ? "cell list" : "neighbour lists",
+                  impacts[mode],
+                  static_cast<unsigned long long>(sim.counts().events()));
+    }
+  ASSERT_GT(impacts[0], 1000u);
+  EXPECT_NEAR(double(impacts[1]) / impacts[0], 1.0, 0.15);
+}
+
 // balances still close, and the spin energy the study misses is measured.
 TEST(RoughSpheres, EquipartitionInAPerfectlyRoughGas)
 {

@@ -1,5 +1,6 @@
 // Unit tests of the chamber dynamics: the pieces, each against a value
 // computed independently.
+#include <array>
 #include <cmath>
 #include <gtest/gtest.h>
 #include <random>
@@ -170,6 +171,59 @@ TEST(Simulation, SampleImpactRecord)
   EXPECT_NEAR(hit.angle_deg, std::atan(vx / v_top) * 180 / M_PI, 1e-9);
 }
 
+// The record of every event: as many records per surface as events
+// counted, approaching before (> 0) and receding after (< 0) for every
+// contact that turned the shot round, the top records the sample impacts, and
+// the restitution law reproduced by the recorded normal velocities.
+TEST(Simulation, EventRecordMatchesCounts)
+{
+  ChamberParameters p;
+  p.shot_count   = 45;
+  p.end_time     = 1.5;
+  p.warm_up_time = 0;
+  Simulation sim(p);
+  sim.set_record_events(true);
+  sim.run_until(0.7);
+  std::array<std::uint64_t, n_surfaces> n{};
+  for (const auto &e : sim.event_record())
+    ++n[e.surface];
+  sim.clear_event_record();
+  sim.run_until(p.end_time); // the record goes on after a drain
+  for (const auto &e : sim.event_record())
+    ++n[e.surface];
+  const auto &c = sim.counts();
+  EXPECT_EQ(n[shot_surface], c.pair);
+  EXPECT_EQ(n[wall_surface], c.wall);
+  EXPECT_EQ(n[top_surface], c.top);
+  EXPECT_EQ(n[bot_surface], c.bot);
+  EXPECT_GT(c.pair, 100u);
+  EXPECT_GT(c.bot, 1000u);
+  std::size_t top_after_drain = 0;
+  for (const auto &e : sim.event_record())
+    {
+      EXPECT_GE(e.normal_velocity_before, 0.0);
+      if (e.surface == wall_surface && e.normal_velocity_before > p.elastic_below)
+        {
+          EXPECT_NEAR(-e.normal_velocity_after,
+                      p.restitution[wall_surface](e.normal_velocity_before) * e.normal_velocity_before,
+                      1e-12);
+        }
+      if (e.surface == shot_surface)
+        {
+          EXPECT_GE(e.partner, 0);
+          EXPECT_NE(e.partner, static_cast<std::int64_t>(e.shot));
+        }
+      else
+        EXPECT_EQ(e.partner, -1);
+      top_after_drain += e.surface == top_surface;
+    }
+  // Sample impacts after the drain (t > 0.7 s) are exactly the top records then.
+  std::size_t impacts_after = 0;
+  for (const auto &hit : sim.impacts())
+    impacts_after += hit.time > 0.7;
+  EXPECT_EQ(top_after_drain, impacts_after);
+}
+
 // Restart: a run saved at 1 s and continued from the checkpoint records
 // exactly the impacts of the uninterrupted run.
 TEST(Checkpoint, RestartEqualsUninterruptedRun)
@@ -204,6 +258,54 @@ TEST(Checkpoint, RestartEqualsUninterruptedRun)
   std::stringstream again;
   first.save_checkpoint(again);
   EXPECT_THROW(wrong.load_checkpoint(again), std::runtime_error);
+}
+
+// The same with neighbour lists (elastic gas at packing 0.4, periodic): the
+// centres, lists and pending events in the checkpoint continue exactly.
+TEST(Checkpoint, RestartWithNeighbourLists)
+{
+  const int n_side    = 5;
+  const std::size_t n = 4 * n_side * n_side * n_side;
+  ChamberParameters p;
+  p.shot_diameter = 1e-3;
+  p.length = p.width = p.height = std::cbrt(n * M_PI / 6 * 1e-9 / 0.4);
+  p.boundary                    = {{Boundary::periodic, Boundary::periodic, Boundary::periodic}};
+  p.gravity                     = 0;
+  p.amplitude                   = 0;
+  for (auto &law : p.restitution)
+    law = RestitutionLaw(1.0, 1e9);
+  p.tangential_restitution = 1;
+  p.elastic_below          = 0;
+  p.warm_up_time           = 0;
+  p.shot_count             = 0;
+  std::vector<Eigen::Vector3d> r, v;
+  std::mt19937_64 rng(7);
+  const double a           = p.length / n_side;
+  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  for (int i = 0; i < n_side; ++i)
+    for (int j = 0; j < n_side; ++j)
+      for (int k = 0; k < n_side; ++k)
+        for (const auto &b : basis)
+          {
+            r.emplace_back(a * (i + b[0] + 0.25), a * (j + b[1] + 0.25), a * (k + b[2] + 0.25));
+            v.emplace_back(standard_normal(rng), standard_normal(rng), standard_normal(rng));
+          }
+  Simulation whole(p), first(p), second(p);
+  whole.set_state(r, v);
+  first.set_state(r, v);
+  second.set_state(r, v);
+  whole.run_until(2e-3);
+  first.run_until(1e-3);
+  std::stringstream file;
+  first.save_checkpoint(file);
+  second.load_checkpoint(file);
+  second.run_until(2e-3);
+  EXPECT_GT(whole.counts().pair, 10 * n);
+  EXPECT_GT(whole.counts().cell, 0u); // shell exits happened
+  EXPECT_EQ(second.counts().pair, whole.counts().pair);
+  EXPECT_EQ(second.counts().cell, whole.counts().cell);
+  for (std::size_t i = 0; i < n; ++i)
+    EXPECT_EQ(second.position(i), whole.position(i)) << "shot " << i;
 }
 
 // Rough spheres (Walton): a shot hitting the sample obliquely. Sticking

@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <gtest/gtest.h>
 
 #include "common/parameters.h"
@@ -119,8 +122,7 @@ TEST(ImpactValidation, RestitutionFallsTowardsMinusQuarterPower)
 
 TEST(ImpactValidation, EnergyBalanceAndProfiles)
 {
-  // 8 cells per contact radius: 4 % from the finest mesh on the peak
-  // stress, enough for a balance that holds on every mesh
+  // 8 cells per contact radius (the default)
   const ImpactParameters p = parameters({"Mesh/Cells per contact radius=8"});
   const ImpactResult r     = simulate_impact(p, 3.0);
   const double error =
@@ -148,39 +150,61 @@ TEST(ImpactValidation, EnergyBalanceAndProfiles)
   EXPECT_DOUBLE_EQ(r.depth_m.back(), p.profile_depth_m);
   EXPECT_GT(*std::max_element(r.peeq_centre.begin(), r.peeq_centre.end()), 0.01);
   EXPECT_GE(*std::min_element(r.peeq_centre.begin(), r.peeq_centre.end()), 0.0);
-  // the mean over the print is less extreme than the axis
-  EXPECT_GT(*std::min_element(r.sigma_rr_print_average_Pa.begin(), r.sigma_rr_print_average_Pa.end()),
-            r.peak_residual_stress_Pa);
+  // the mean over the print is less extreme than the axis; the reported
+  // peak is that of the print average, refined between the grid points
+  EXPECT_GT(r.peak_residual_stress_Pa, r.peak_centre_residual_stress_Pa);
+  const double grid_min =
+    *std::min_element(r.sigma_rr_print_average_Pa.begin(), r.sigma_rr_print_average_Pa.end());
+  EXPECT_LE(r.peak_residual_stress_Pa, grid_min);
+  EXPECT_GT(r.peak_residual_stress_Pa, 1.01 * grid_min);
 }
 
 TEST(ImpactValidation, MeshAndTimeStepConvergence)
 {
-  // Cells per contact radius 4, 6, 9 (ratio 1.5): observed order and a
-  // Richardson estimate of the remaining error of the peak residual stress.
-  std::vector<double> f, d;
-  for (int n : {4, 6, 9})
+  // Cells per contact radius 4, 6, 9, 12. The peak of the print-averaged
+  // profile (the reported peak): 9 within 1 % of 12, 6 and 4 within 4 %
+  // (6 cells/a is the odd one, 2.7 % off at 50 steps; 8, 12, 16 agree
+  // within 0.3 %).
+  // The peak on the axis (a discretisation layer one cell wide next to
+  // r = 0): converging on 4, 6, 9 at an observed order above 1, with the
+  // Richardson error of 9 cells below 5 %.
+  std::vector<double> f, c, d;
+  for (int n : {4, 6, 9, 12})
     {
       const ImpactResult r =
         simulate_impact(parameters({"Mesh/Cells per contact radius=" + std::to_string(n)}), 3.0);
       f.push_back(r.peak_residual_stress_Pa);
+      c.push_back(r.peak_centre_residual_stress_Pa);
       d.push_back(r.compressive_depth_m);
     }
-  const double q          = std::log(std::abs((f[0] - f[1]) / (f[1] - f[2]))) / std::log(1.5);
-  const double richardson = std::abs(f[2] - f[1]) / (std::pow(1.5, q) - 1) / std::abs(f[2]);
-  std::printf(
-    "mesh: peak residual stress %.5g %.5g %.5g Pa, compressive depth %.4g %.4g %.4g m; observed order %.2f, "
-    "Richardson error of the finest %.2f %%\n",
-    f[0],
-    f[1],
-    f[2],
-    d[0],
-    d[1],
-    d[2],
-    q,
-    100 * richardson);
-  // converging, at an order near that of the Q2 stresses, with the
-  // estimated error of the finest mesh of this (coarse) sequence bounded
-  EXPECT_LT(std::abs(f[2] - f[1]), std::abs(f[1] - f[0]));
+  const double q          = std::log(std::abs((c[0] - c[1]) / (c[1] - c[2]))) / std::log(1.5);
+  const double richardson = std::abs(c[2] - c[1]) / (std::pow(1.5, q) - 1) / std::abs(c[2]);
+  std::printf("mesh 4, 6, 9, 12 cells/a: peak residual stress (print average) %.5g %.5g %.5g %.5g Pa "
+              "(%+.2f %%, %+.2f %%, %+.2f %% against 12); compressive depth %.4g %.4g %.4g %.4g m; peak on "
+              "the axis %.5g %.5g %.5g %.5g Pa, observed order (4, 6, 9) %.2f, Richardson error of 9 cells "
+              "%.2f %%\n",
+              f[0],
+              f[1],
+              f[2],
+              f[3],
+              100 * rel(f[0], f[3]),
+              100 * rel(f[1], f[3]),
+              100 * rel(f[2], f[3]),
+              d[0],
+              d[1],
+              d[2],
+              d[3],
+              c[0],
+              c[1],
+              c[2],
+              c[3],
+              q,
+              100 * richardson);
+  EXPECT_LT(std::abs(rel(f[2], f[3])), 0.01);
+  EXPECT_LT(std::abs(rel(f[1], f[3])), 0.04);
+  EXPECT_LT(std::abs(rel(f[0], f[3])), 0.04);
+  EXPECT_LT(std::abs(rel(d[2], d[3])), 0.02);
+  EXPECT_LT(std::abs(c[2] - c[1]), std::abs(c[1] - c[0]));
   EXPECT_GT(q, 1.0);
   EXPECT_LT(richardson, 0.05);
 
@@ -265,4 +289,28 @@ TEST(ImpactValidation, QuasiStaticAgainstDynamicTarget)
       EXPECT_LT(std::abs(rel(dyn.restitution, qs.restitution)), 0.03);
       EXPECT_LT(std::abs(rel(dyn.compressive_depth_m, qs.compressive_depth_m)), 0.02);
     }
+}
+
+TEST(ImpactOutput, VtuSeriesDuringImpact)
+{
+  // Fields every 5 steps during the impact plus the residual state, listed
+  // with their times in a .pvd beside the final impact.vtu.
+  const std::string dir = "impact_vtu_series";
+  std::filesystem::create_directories(dir);
+  const ImpactParameters p = parameters({"Mesh/Cells per contact radius=4", "Output/VTU every steps=5"});
+  const ImpactResult r     = simulate_impact(p, 3.0, {}, dir + "/impact.vtu");
+  ASSERT_TRUE(std::filesystem::exists(dir + "/impact.vtu"));
+  std::ifstream pvd(dir + "/impact_steps.pvd");
+  ASSERT_TRUE(pvd.good());
+  const std::string text((std::istreambuf_iterator<char>(pvd)), std::istreambuf_iterator<char>());
+  // every 5th step, the step of separation if not one of them, and the residual state
+  const int expected = r.time_steps / 5 + (r.time_steps % 5 != 0) + 1;
+  int listed         = 0;
+  for (std::size_t at = text.find("file=\""); at != std::string::npos; at = text.find("file=\"", at + 1))
+    {
+      const std::size_t end = text.find('"', at + 6);
+      EXPECT_TRUE(std::filesystem::exists(dir + "/" + text.substr(at + 6, end - at - 6)));
+      ++listed;
+    }
+  EXPECT_EQ(listed, expected);
 }

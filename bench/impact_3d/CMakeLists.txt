@@ -1,0 +1,4 @@
+add_executable(bench_impact_3d bench_impact_3d.cc)
+target_link_libraries(bench_impact_3d PRIVATE usp_impact_3d)
+usp_deal_ii_target(bench_impact_3d)
+target_compile_options(bench_impact_3d PRIVATE ${USP_WARNINGS})

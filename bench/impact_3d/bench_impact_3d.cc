@@ -1,0 +1,98 @@
+// Benchmark of the 3D impact model (prints figures, asserts nothing):
+//   bench_impact_3d [--verbose] [--axisymmetric] [--levels n1,n2,...] [Entry=value ...]
+// runs one impact per mesh level ('Mesh/Cells per contact radius' = n_i)
+// on all ranks (mpirun -np K) and prints wall time, dofs, memory per dof and
+// the results; --axisymmetric adds the matched axisymmetric run (the error
+// of the normal 3D model against it); the last level is the reference of
+// the error column.
+#include <deal.II/base/mpi.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "common/parameters.h"
+#include "impact_fe/impact_model.h"
+#include "impact_fe/three_d/impact_3d.h"
+
+using namespace usp::impact_fe;
+using namespace usp::impact_fe::three_d;
+
+int main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  bool verbose = false, axi = false;
+  std::vector<std::string> sets = {"Output/Write VTU=false", "Output/Plots=false"};
+  std::vector<double> levels;
+  for (int i = 1; i < argc; ++i)
+    {
+      if (!std::strcmp(argv[i], "--verbose"))
+        verbose = true;
+      else if (!std::strcmp(argv[i], "--axisymmetric"))
+        axi = true;
+      else if (!std::strcmp(argv[i], "--levels") && i + 1 < argc)
+        levels = usp::parse_double_list(argv[++i], "--levels");
+      else
+        sets.emplace_back(argv[i]);
+    }
+  try
+    {
+      std::vector<Impact3DResult> rs;
+      std::vector<ImpactResult> ra;
+      if (levels.empty())
+        levels.push_back(-1);
+      for (double n : levels)
+        {
+          dealii::ParameterHandler prm;
+          declare_impact_3d_parameters(prm);
+          for (const auto &s : sets)
+            usp::set_parameter(prm, s);
+          if (n > 0)
+            usp::set_parameter(prm, "Mesh/Cells per contact radius=" + std::to_string(int(n)));
+          const Impact3DParameters p = parse_impact_3d_parameters(prm);
+          rs.push_back(simulate_impact_3d(p, MPI_COMM_WORLD, [&](const std::string &l) {
+            if (root && (verbose || l.rfind("  step", 0) != 0))
+              std::printf("%s\n", l.c_str());
+          }));
+          if (axi)
+            {
+              ImpactParameters pa = p.base;
+              pa.target_size      = rs.back().target_half_width_m / rs.back().estimated_contact_radius_m;
+              ra.push_back(simulate_impact(pa, p.normal_velocity()));
+            }
+        }
+      if (root)
+        {
+          const Impact3DResult &ref = rs.back();
+          std::printf("# ranks cells dofs wall_s assembly_s solve_s newton gmres memory_MB bytes_per_dof "
+                      "peak_sxx_Pa peak_syy_Pa compressive_depth_m restitution vt_out_m_s spin_out_rad_s "
+                      "err_peak_vs_finest err_peak_vs_axisymmetric err_depth_vs_axisymmetric\n");
+          for (std::size_t i = 0; i < rs.size(); ++i)
+            {
+              const Impact3DResult &r = rs[i];
+              const double ea = axi ? (r.peak_residual_stress_Pa / ra[i].peak_residual_stress_Pa - 1) : 0;
+              const double ed = axi ? (r.compressive_depth_m / ra[i].compressive_depth_m - 1) : 0;
+              std::printf("%d %lld %lld %.3g %.3g %.3g %d %d %.4g %.4g %.6g %.6g %.6g %.6g %.6g %.6g %+.4f %+.4f %+.4f\n",
+                          r.mpi_ranks, r.cells, r.dofs, r.wall_time_s, r.time_assembly_s, r.time_solve_s,
+                          r.newton_iterations, r.linear_iterations, r.memory_MB, r.memory_MB * 1048576.0 / r.dofs,
+                          r.peak_residual_stress_Pa, r.peak_residual_stress_yy_Pa, r.compressive_depth_m,
+                          r.restitution_normal, r.tangential_velocity_out_m_s, r.spin_out_rad_s,
+                          r.peak_residual_stress_Pa / ref.peak_residual_stress_Pa - 1, ea, ed);
+              if (axi)
+                std::printf("#   axisymmetric: dofs %d wall %.3g s peak %.6g Pa compressive depth %.6g m restitution %.6g\n",
+                            ra[i].dofs, ra[i].wall_time_s, ra[i].peak_residual_stress_Pa,
+                            ra[i].compressive_depth_m, ra[i].restitution);
+            }
+        }
+    }
+  catch (const std::exception &e)
+    {
+      if (root)
+        std::fprintf(stderr, "bench_impact_3d: %s\n", e.what());
+      return 1;
+    }
+  return 0;
+}

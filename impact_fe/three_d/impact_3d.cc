@@ -1,0 +1,1064 @@
+// The 3D oblique impact model (docs/theory_impact_3d.md). Only dim = 3.
+//
+// Equilibrium (quasi-static target, as in the axisymmetric model), on the
+// half space y >= 0 of a box -L <= x <= L, 0 <= y <= L, -L <= z <= 0:
+//     int_Omega sigma(eps(u)) : eps(v) dV = sum_i f_i . v_i  for all admissible v,
+//     eps = (grad u + grad u^T) / 2,  sigma from J2 plasticity (j2_plasticity.h),
+// with u_y = 0 on the symmetry plane y = 0 (the incidence plane), u = 0 on
+// the bottom, the other sides free, and f_i the nodal contact forces on
+// the top surface z = 0. The shot is a rigid sphere of radius R whose
+// centre is at (x_c, 0, R - delta); its lower surface
+//     z_s(X, Y) = -delta + R - sqrt(R^2 - (X - x_c)^2 - Y^2)
+// gives the gap g_i = z_s(X_i, Y_i) - u_z,i >= 0 of a surface node at
+// (X_i, Y_i) (small strain: reference positions, normal = z).
+// Normal contact: P_i >= 0, g_i P_i = 0, by a primal-dual active set
+// (as the axisymmetric model: a node enters when it penetrates, leaves when
+// its reaction P_i = -f_int,z,i pulls; active nodes get u_z = z_s).
+// Friction (Coulomb, regularised stick): at an active node, over a step,
+//     T_trial = T_n + k (ds - du_t),  ds = (dx_c - R dtheta, 0), du_t = (du_x, du_y),
+//     T = T_trial                          if |T_trial| <= mu P  (stick),
+//     T = mu P T_trial / |T_trial|         otherwise             (slip),
+// T the tangential force on the target, k = c_t E h_node the stick
+// penalty ('Stick stiffness' c_t); in Newton P is taken from the current
+// iterate (the dT/dP coupling is left out of the tangent), the tangent of
+// the return map is k 1 (stick) or k mu P / |T_trial| (1 - t t) (slip).
+// The half model holds half of every force: the shot feels 2 sum_i.
+// Shot: m delta'' = -F_n, m x_c'' = -F_t, I theta'' = R F_t (I = 2/5 m R^2,
+// theta the rotation about +y), velocity Verlet, as the axisymmetric model.
+// Linear systems: Dirichlet and active rows eliminated locally (so the
+// matrix is not symmetric: GMRES), preconditioned by Trilinos ML AMG with
+// the three translations as near-null space.
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/grid_tools_cache.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_sparsity_pattern.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/matrix_tools.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "common/errors.h"
+#include "impact_fe/j2_plasticity.h"
+#include "impact_fe/three_d/impact_3d.h"
+
+namespace usp::impact_fe::three_d
+{
+  using namespace dealii;
+
+  namespace
+  {
+    constexpr int dim = 3;
+    using VectorType  = TrilinosWrappers::MPI::Vector;
+
+    std::string format(const char *fmt, double a, double b = 0, double c = 0, double d = 0)
+    {
+      char buf[256];
+      std::snprintf(buf, sizeof(buf), fmt, a, b, c, d);
+      return buf;
+    }
+
+    struct SurfaceNode
+    {
+      types::global_dof_index dof[3];
+      Point<dim> x;
+      bool owned;
+    };
+
+    // Boundary ids of the colorized box.
+    constexpr types::boundary_id symmetry_plane = 2, bottom = 4, top = 5;
+    // Projected fields.
+    constexpr int n_fields                   = 7;
+    const char *const field_names[n_fields] = {
+      "sigma_xx_Pa", "sigma_yy_Pa", "sigma_zz_Pa", "sigma_xy_Pa", "sigma_xz_Pa", "sigma_yz_Pa", "peeq"};
+  } // namespace
+
+  class ObliqueImpact
+  {
+  public:
+    ObliqueImpact(const Impact3DParameters &p, MPI_Comm comm, std::function<void(const std::string &)> log);
+    Impact3DResult run(const std::string &vtu_dir, const std::string &vtu_base);
+
+  private:
+    const Impact3DParameters &p;
+    const ImpactParameters &b;
+    MPI_Comm comm;
+    std::function<void(const std::string &)> log;
+    J2Plasticity material;
+    const double R, mass, inertia, vn0, vt0, a_est, t_est;
+    double h = 0, L = 0, slide_est = 0, force_scale = 0, k_stick = 0;
+
+    parallel::distributed::Triangulation<dim> triangulation;
+    FESystem<dim> fe;
+    DoFHandler<dim> dof_handler;
+    QGauss<dim> quadrature;
+    MappingQ1<dim> mapping;
+    IndexSet owned, relevant;
+    AffineConstraints<double> hanging;
+    std::map<types::global_dof_index, double> dirichlet; // owned, homogeneous
+    TrilinosWrappers::SparseMatrix system_matrix;
+    VectorType u_owned, u, u_committed, f_int, flags_owned, flags;
+    std::vector<std::vector<bool>> constant_modes;
+
+    std::vector<SurfaceNode> surface; // locally relevant, not hanging
+    std::vector<char> active, ever_active;
+    std::vector<Tensor<1, 2>> T_old, T_now; // friction forces at the nodes (owned)
+    std::vector<char> friction_state;        // 0 not set, 1 stick, 2 slip (this Newton loop)
+    std::vector<Tensor<1, 2>> slip_direction;
+    static constexpr int freeze_friction_after = 6;
+    long long n_surface_global = 0;
+
+    std::vector<PlasticState> history, trial;
+    std::vector<Tensor2> stress_history, stress_trial;
+    std::vector<double> qp_weight;
+    double time_assembly = 0, time_solve = 0;
+    int linear_iterations = 0;
+    // Forces of the last converged equilibrium (the whole shot).
+    double F_normal = 0, F_tangential = 0, friction_slip_work = 0;
+
+    void make_mesh();
+    void setup_system();
+    bool assemble(double dt);
+    bool solve_equilibrium(double delta, double xc, double ds_shot, double dt, bool contact, int &iterations);
+    double sphere_z(const Point<dim> &x, double delta, double xc) const;
+    void commit_step(double &plastic_work, double &max_peeq);
+    void extract(Impact3DResult &res, const std::string &vtu_dir, const std::string &vtu_base);
+  };
+
+  ObliqueImpact::ObliqueImpact(const Impact3DParameters &p_,
+                               MPI_Comm c,
+                               std::function<void(const std::string &)> lg)
+      : p(p_)
+      , b(p_.base)
+      , comm(c)
+      , log(std::move(lg))
+      , material(p_.base.target)
+      , R(p_.base.shot_radius())
+      , mass(p_.base.shot_mass())
+      , inertia(0.4 * p_.base.shot_mass() * p_.base.shot_radius() * p_.base.shot_radius())
+      , vn0(p_.normal_velocity())
+      , vt0(p_.tangential_velocity())
+      , a_est(estimated_contact_radius(p_.base, p_.normal_velocity()))
+      , t_est(estimated_contact_time(p_.base, p_.normal_velocity()))
+      , triangulation(c)
+      , fe(FE_Q<dim>(p_.base.fe_degree), dim)
+      , dof_handler(triangulation)
+      , quadrature(p_.base.fe_degree + 1)
+  {
+    if (!log)
+      log = [](const std::string &) {};
+  }
+
+  void ObliqueImpact::make_mesh()
+  {
+    // An octree: the box of half width L = h 2^K (at least 'Target size'
+    // contact radii) in 2 x 1 x 1 coarse cells, refined K times where a cell
+    // lies within 'Transition layers' of its own size of the fine zone,
+    // which so ends up with cubes of size h = a_est / 'Cells per contact radius'.
+    h             = a_est / b.cells_per_contact_radius;
+    const int K   = int(std::ceil(std::log2(b.target_size * b.cells_per_contact_radius) - 1e-9));
+    L             = h * std::pow(2.0, K);
+    slide_est     = std::abs(vt0) * t_est + std::abs(p.spin_rad_s) * R * t_est;
+    const double r = b.fine_zone_radius * a_est;
+    const Point<dim> lo(-r, 0, -b.fine_zone_depth * a_est), hi(r + slide_est, r, 0);
+    GridGenerator::subdivided_hyper_rectangle(
+      triangulation, std::vector<unsigned int>{2, 1, 1}, Point<dim>(-L, 0, -L), Point<dim>(L, L, 0), true);
+    for (int level = 0; level < K; ++level)
+      {
+        for (const auto &cell : triangulation.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              const double s = cell->extent_in_direction(0);
+              const auto bb  = cell->bounding_box().get_boundary_points();
+              double d2      = 0;
+              for (int k = 0; k < dim; ++k)
+                {
+                  const double gap = std::max({0.0, lo[k] - bb.second[k], bb.first[k] - hi[k]});
+                  d2 += gap * gap;
+                }
+              if (std::sqrt(d2) < p.transition_layers * s * (1 - 1e-9) + 1e-12 * L && s > 1.5 * h)
+                cell->set_refine_flag();
+            }
+        triangulation.execute_coarsening_and_refinement();
+      }
+  }
+
+  void ObliqueImpact::setup_system()
+  {
+    dof_handler.distribute_dofs(fe);
+    owned = dof_handler.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
+    hanging.clear();
+    hanging.reinit(relevant);
+    DoFTools::make_hanging_node_constraints(dof_handler, hanging);
+    hanging.close();
+
+    TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
+    DoFTools::make_sparsity_pattern(dof_handler, sp, hanging, false, Utilities::MPI::this_mpi_process(comm));
+    sp.compress();
+    system_matrix.reinit(sp);
+    u_owned.reinit(owned, comm);
+    f_int.reinit(owned, comm);
+    flags_owned.reinit(owned, comm);
+    u.reinit(owned, relevant, comm);
+    u_committed.reinit(owned, relevant, comm);
+    flags.reinit(owned, relevant, comm);
+    DoFTools::extract_constant_modes(dof_handler, ComponentMask(), constant_modes);
+
+    // Homogeneous Dirichlet rows (owned, not hanging): the bottom, and u_y on the symmetry plane.
+    std::map<types::global_dof_index, double> bv;
+    VectorTools::interpolate_boundary_values(mapping, dof_handler, bottom, Functions::ZeroFunction<dim>(dim), bv);
+    VectorTools::interpolate_boundary_values(mapping,
+                                             dof_handler,
+                                             symmetry_plane,
+                                             Functions::ZeroFunction<dim>(dim),
+                                             bv,
+                                             ComponentMask(std::vector<bool>{false, true, false}));
+    for (const auto &kv : bv)
+      if (owned.is_element(kv.first) && !hanging.is_constrained(kv.first))
+        dirichlet[kv.first] = 0;
+
+    // Surface nodes that the shot may touch: the top face inside the fine
+    // zone widened by one contact radius.
+    std::map<types::global_dof_index, Point<dim>> support;
+    DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
+    const double xlo = -(b.fine_zone_radius + 1) * a_est, xhi = (b.fine_zone_radius + 1) * a_est + slide_est,
+                 ymax = (b.fine_zone_radius + 1) * a_est;
+    std::map<types::global_dof_index, SurfaceNode> nodes;
+    std::vector<types::global_dof_index> fdofs(fe.n_dofs_per_face());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (!cell->is_artificial())
+        for (const auto f : cell->face_indices())
+          if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == top)
+            {
+              cell->face(f)->get_dof_indices(fdofs);
+              std::map<unsigned int, SurfaceNode> by_base;
+              for (unsigned int i = 0; i < fdofs.size(); ++i)
+                {
+                  const auto ci                  = fe.face_system_to_component_index(i);
+                  by_base[ci.second].dof[ci.first] = fdofs[i];
+                }
+              for (auto &kv : by_base)
+                {
+                  SurfaceNode n = kv.second;
+                  n.x           = support.at(n.dof[2]);
+                  n.owned       = owned.is_element(n.dof[2]);
+                  if (n.x[0] > xlo && n.x[0] < xhi && n.x[1] < ymax && !hanging.is_constrained(n.dof[2]))
+                    nodes[n.dof[2]] = n;
+                }
+            }
+    for (const auto &kv : nodes)
+      surface.push_back(kv.second);
+    active.assign(surface.size(), 0);
+    ever_active.assign(surface.size(), 0);
+    T_old.assign(surface.size(), Tensor<1, 2>());
+    T_now = T_old;
+    friction_state.assign(surface.size(), 0);
+    slip_direction.assign(surface.size(), Tensor<1, 2>());
+    long long n_own = 0;
+    for (const auto &n : surface)
+      n_own += n.owned;
+    n_surface_global = (long long)std::llround(Utilities::MPI::sum(double(n_own), comm));
+
+    const std::size_t nq = triangulation.n_active_cells() * quadrature.size();
+    history.assign(nq, PlasticState());
+    trial = history;
+    stress_history.assign(nq, Tensor2());
+    stress_trial = stress_history;
+    qp_weight.assign(nq, 0.0);
+    // A force below which the residual is round-off (the axisymmetric model's).
+    force_scale = 1e-6 * b.effective_modulus() * a_est * a_est;
+    k_stick     = p.stick_stiffness * b.target.youngs_modulus_Pa * h / b.fe_degree;
+  }
+
+  double ObliqueImpact::sphere_z(const Point<dim> &x, double delta, double xc) const
+  {
+    const double dx = x[0] - xc;
+    return -delta + R - std::sqrt(std::max(R * R - dx * dx - x[1] * x[1], 0.0));
+  }
+
+  bool ObliqueImpact::assemble(double dt)
+  {
+    // Internal forces f_int (hanging nodes condensed) and the tangent, at u.
+    FEValues<dim> fe_values(mapping, fe, quadrature, update_gradients | update_JxW_values);
+    const unsigned int n = fe.n_dofs_per_cell(), nq = quadrature.size();
+    FullMatrix<double> cell_matrix(n, n);
+    Vector<double> cell_f(n), u_local(n);
+    std::vector<types::global_dof_index> dofs(n);
+    std::vector<unsigned int> comp(n);
+    for (unsigned int i = 0; i < n; ++i)
+      comp[i] = fe.system_to_component_index(i).first;
+    std::vector<Tensor<1, dim>> g(n);
+    std::vector<std::array<double, 9>> H(n);
+    double C[3][3][3][3];
+    Tensor4 tangent;
+    bool failed = false;
+    system_matrix = 0;
+    f_int         = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          cell->get_dof_indices(dofs);
+          cell->get_dof_values(u, u_local);
+          cell_matrix = 0;
+          cell_f      = 0;
+          for (unsigned int q = 0; q < nq; ++q)
+            {
+              const std::size_t k = cell->active_cell_index() * nq + q;
+              const double w      = fe_values.JxW(q);
+              qp_weight[k]        = w;
+              Tensor<2, dim> grad_u;
+              for (unsigned int i = 0; i < n; ++i)
+                {
+                  g[i] = fe_values.shape_grad_component(i, q, comp[i]);
+                  grad_u[comp[i]] += u_local(i) * g[i];
+                }
+              const Tensor2 eps = symmetrize(grad_u);
+              Tensor2 sigma;
+              try
+                {
+                  sigma = material.project_to_yield_surface(eps, history[k], dt, trial[k], &tangent);
+                }
+              catch (const SolverError &)
+                {
+                  failed  = true;
+                  tangent = material.elastic_tangent();
+                  sigma   = tangent * eps;
+                }
+              stress_trial[k] = sigma;
+              for (int a = 0; a < 3; ++a)
+                for (int bb = 0; bb < 3; ++bb)
+                  for (int c = 0; c < 3; ++c)
+                    for (int d = 0; d < 3; ++d)
+                      C[a][bb][c][d] = tangent[a][bb][c][d];
+              for (unsigned int i = 0; i < n; ++i)
+                {
+                  double fi = 0;
+                  for (int a = 0; a < 3; ++a)
+                    fi += sigma[comp[i]][a] * g[i][a];
+                  cell_f(i) += fi * w;
+                }
+              // K_ij = g_i[a] C[c_i][a][c_j][b] g_j[b]
+              for (unsigned int j = 0; j < n; ++j)
+                for (int ci = 0; ci < 3; ++ci)
+                  for (int a = 0; a < 3; ++a)
+                    {
+                      const double *Cc = C[ci][a][comp[j]];
+                      H[j][3 * ci + a] = (Cc[0] * g[j][0] + Cc[1] * g[j][1] + Cc[2] * g[j][2]) * w;
+                    }
+              for (unsigned int i = 0; i < n; ++i)
+                {
+                  const int o = 3 * comp[i];
+                  for (unsigned int j = 0; j < n; ++j)
+                    cell_matrix(i, j) += g[i][0] * H[j][o] + g[i][1] * H[j][o + 1] + g[i][2] * H[j][o + 2];
+                }
+            }
+          hanging.distribute_local_to_global(cell_matrix, cell_f, dofs, system_matrix, f_int);
+        }
+    system_matrix.compress(VectorOperation::add);
+    f_int.compress(VectorOperation::add);
+    return Utilities::MPI::max(failed ? 1 : 0, comm) == 0;
+  }
+
+  bool ObliqueImpact::solve_equilibrium(double delta,
+                                        double xc,
+                                        double ds_shot,
+                                        double dt,
+                                        bool contact,
+                                        int &iterations)
+  {
+    VectorType du(owned, comm), rhs(owned, comm), du_last(owned, comm);
+    long long changes_seen = 0, changed_before = -1;
+    int backtracks         = 0;
+    double residual_before = std::numeric_limits<double>::max();
+    const double mu        = contact ? p.friction_coefficient : 0.0;
+    std::fill(friction_state.begin(), friction_state.end(), 0);
+    for (int it = 0; it < b.max_newton_iterations; ++it)
+      {
+        auto t0 = std::chrono::steady_clock::now();
+        if (!assemble(dt))
+          return false;
+        time_assembly += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+        // Active set, decided by the owner of each node, then made known to
+        // the ranks that see it as a ghost.
+        long long changed = 0;
+        flags_owned       = 0;
+        for (std::size_t i = 0; i < surface.size(); ++i)
+          if (surface[i].owned)
+            {
+              const double gap = sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2]);
+              const double P   = -f_int(surface[i].dof[2]);
+              char now         = contact && (active[i] ? (P > 0 || gap < 0) : gap < 0);
+              if (now != active[i] && changes_seen > 3 * n_surface_global)
+                now = active[i]; // a node that flip-flops late is kept
+              if (now != active[i])
+                ++changed;
+              flags_owned(surface[i].dof[2]) = now ? 1.0 : 0.0;
+            }
+        flags_owned.compress(VectorOperation::insert);
+        flags = flags_owned;
+        for (std::size_t i = 0; i < surface.size(); ++i)
+          active[i] = flags(surface[i].dof[2]) > 0.5;
+        changed = (long long)std::llround(Utilities::MPI::sum(double(changed), comm));
+        changes_seen += changed;
+
+        // Constrained rows, contact forces, friction.
+        std::map<types::global_dof_index, double> fixed = dirichlet;
+        double gap_error = 0, reference = 0, Fn = 0, Ft = 0;
+        rhs                                       = f_int;
+        rhs *= -1.0;
+        for (std::size_t i = 0; i < surface.size(); ++i)
+          {
+            if (!surface[i].owned)
+              continue;
+            T_now[i] = Tensor<1, 2>();
+            if (!active[i])
+              continue;
+            const double gap        = sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2]);
+            fixed[surface[i].dof[2]] = gap;
+            gap_error               = std::max(gap_error, std::abs(gap));
+            const double P          = -f_int(surface[i].dof[2]);
+            reference += std::abs(P);
+            Fn += P;
+            if (mu > 0)
+              {
+                Tensor<1, 2> Ttr = T_old[i];
+                Ttr[0] += k_stick * (ds_shot - (u(surface[i].dof[0]) - u_committed(surface[i].dof[0])));
+                Ttr[1] += k_stick * (0 - (u(surface[i].dof[1]) - u_committed(surface[i].dof[1])));
+                const double limit = mu * std::max(P, 0.0), norm = Ttr.norm();
+                double K[2][2] = {{k_stick, 0}, {0, k_stick}};
+                // Stick or slip from the trial force; after a few iterations
+                // the state and the slip direction of every node are frozen
+                // (a node that cycles between stick and slip would stall
+                // Newton; the error is one node's share of the force).
+                const bool frozen = it >= freeze_friction_after && friction_state[i] != 0;
+                const bool slip   = frozen ? friction_state[i] == 2 : norm > limit;
+                friction_state[i] = slip ? 2 : 1;
+                if (slip)
+                  {
+                    const Tensor<1, 2> t = frozen ? slip_direction[i] : Ttr / std::max(norm, 1e-300);
+                    slip_direction[i]    = t;
+                    T_now[i]             = limit * t;
+                    const double s       = frozen ? 0.0 : k_stick * limit / std::max(norm, 1e-300);
+                    for (int a = 0; a < 2; ++a)
+                      for (int c = 0; c < 2; ++c)
+                        K[a][c] = s * ((a == c) - t[a] * t[c]);
+                  }
+                else
+                  T_now[i] = Ttr;
+                for (int a = 0; a < 2; ++a)
+                  {
+                    rhs(surface[i].dof[a]) += T_now[i][a];
+                    for (int c = 0; c < 2; ++c)
+                      if (K[a][c] != 0)
+                        system_matrix.add(surface[i].dof[a], surface[i].dof[c], K[a][c]);
+                  }
+                Ft += T_now[i][0];
+                reference += T_now[i].norm();
+              }
+          }
+        rhs.compress(VectorOperation::add);
+        system_matrix.compress(VectorOperation::add);
+        // The residual on the free rows.
+        double residual2 = 0;
+        for (const auto d : owned)
+          if (fixed.find(d) == fixed.end() && !hanging.is_constrained(d))
+            residual2 += rhs(d) * rhs(d);
+        const double residual = std::sqrt(Utilities::MPI::sum(residual2, comm));
+        reference             = force_scale + Utilities::MPI::sum(reference, comm);
+        gap_error             = Utilities::MPI::max(gap_error, comm);
+        F_normal              = 2 * Utilities::MPI::sum(Fn, comm);
+        F_tangential          = 2 * Utilities::MPI::sum(Ft, comm);
+        iterations            = it;
+        log(format("  step newton %.0f: residual %.3e of %.3e, %.0f active set changes",
+                   it,
+                   residual,
+                   reference,
+                   double(changed)));
+        if (changed == 0 && residual < b.newton_tolerance * reference && gap_error < 1e-12 * a_est)
+          return true;
+        if (it > 1 && changed == 0 && changed_before == 0 && residual > residual_before && backtracks < 5)
+          {
+            du_last *= 0.5;
+            u_owned.add(-1.0, du_last);
+            u = u_owned;
+            ++backtracks;
+            continue;
+          }
+        backtracks      = 0;
+        residual_before = residual;
+        changed_before  = changed;
+        if (!std::isfinite(residual))
+          return false;
+
+        du = 0;
+        MatrixTools::apply_boundary_values(fixed, system_matrix, du, rhs, false);
+        t0 = std::chrono::steady_clock::now();
+        TrilinosWrappers::PreconditionAMG amg;
+        TrilinosWrappers::PreconditionAMG::AdditionalData data;
+        data.elliptic              = true;
+        data.higher_order_elements = b.fe_degree > 1;
+        data.smoother_sweeps       = 2;
+        data.aggregation_threshold = 0.02;
+        data.constant_modes        = constant_modes;
+        amg.initialize(system_matrix, data);
+        SolverControl control(3000, std::max(p.linear_tolerance * rhs.l2_norm(), 1e-300));
+        // right preconditioning: the tolerance applies to the true residual
+        SolverGMRES<VectorType> gmres(control, SolverGMRES<VectorType>::AdditionalData(150, true));
+        try
+          {
+            gmres.solve(system_matrix, du, rhs, amg);
+          }
+        catch (const SolverControl::NoConvergence &)
+          {
+            return false;
+          }
+        linear_iterations += control.last_step();
+        time_solve += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        hanging.distribute(du);
+        u_owned += du;
+        u       = u_owned;
+        du_last = du;
+      }
+    return false;
+  }
+
+  void ObliqueImpact::commit_step(double &plastic_work, double &max_peeq)
+  {
+    for (std::size_t k = 0; k < history.size(); ++k)
+      if (qp_weight[k] > 0)
+        {
+          const Tensor2 deps_p = trial[k].plastic_strain - history[k].plastic_strain;
+          plastic_work += 2 * 0.5 * ((stress_history[k] + stress_trial[k]) * deps_p) * qp_weight[k];
+          max_peeq = std::max(max_peeq, trial[k].equivalent_plastic_strain);
+        }
+    history        = trial;
+    stress_history = stress_trial;
+    T_old          = T_now;
+    u_committed    = u;
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      ever_active[i] = ever_active[i] || active[i];
+  }
+
+  void ObliqueImpact::extract(Impact3DResult &res, const std::string &vtu_dir, const std::string &vtu_base)
+  {
+    // The quadrature-point fields, L2-projected onto continuous scalar
+    // elements of the same degree (CG, Jacobi), then read at points.
+    FE_Q<dim> fe_s(b.fe_degree);
+    DoFHandler<dim> dh_s(triangulation);
+    dh_s.distribute_dofs(fe_s);
+    const IndexSet owned_s = dh_s.locally_owned_dofs();
+    IndexSet relevant_s;
+    DoFTools::extract_locally_relevant_dofs(dh_s, relevant_s);
+    AffineConstraints<double> hang_s(relevant_s);
+    DoFTools::make_hanging_node_constraints(dh_s, hang_s);
+    hang_s.close();
+    TrilinosWrappers::SparsityPattern sp(owned_s, owned_s, relevant_s, comm);
+    DoFTools::make_sparsity_pattern(dh_s, sp, hang_s, false, Utilities::MPI::this_mpi_process(comm));
+    sp.compress();
+    TrilinosWrappers::SparseMatrix M(sp);
+    std::vector<VectorType> rhs(n_fields, VectorType(owned_s, comm));
+    FEValues<dim> fv(mapping, fe_s, quadrature, update_values | update_JxW_values);
+    const unsigned int n = fe_s.n_dofs_per_cell(), nq = quadrature.size();
+    std::vector<types::global_dof_index> dofs(n);
+    FullMatrix<double> cm(n, n);
+    std::vector<Vector<double>> cr(n_fields, Vector<double>(n));
+    for (const auto &cell : dh_s.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fv.reinit(cell);
+          cell->get_dof_indices(dofs);
+          cm = 0;
+          for (auto &v : cr)
+            v = 0;
+          for (unsigned int q = 0; q < nq; ++q)
+            {
+              const std::size_t k           = cell->active_cell_index() * nq + q;
+              const Tensor2 &s              = stress_history[k];
+              const double values[n_fields] = {
+                s[0][0], s[1][1], s[2][2], s[0][1], s[0][2], s[1][2], history[k].equivalent_plastic_strain};
+              for (unsigned int i = 0; i < n; ++i)
+                {
+                  const double phi = fv.shape_value(i, q) * fv.JxW(q);
+                  for (unsigned int j = 0; j < n; ++j)
+                    cm(i, j) += phi * fv.shape_value(j, q);
+                  for (int f = 0; f < n_fields; ++f)
+                    cr[f](i) += phi * values[f];
+                }
+            }
+          hang_s.distribute_local_to_global(cm, dofs, M);
+          for (int f = 0; f < n_fields; ++f)
+            hang_s.distribute_local_to_global(cr[f], dofs, rhs[f]);
+        }
+    M.compress(VectorOperation::add);
+    std::vector<VectorType> field(n_fields, VectorType(owned_s, relevant_s, comm));
+    {
+      TrilinosWrappers::PreconditionJacobi jacobi;
+      jacobi.initialize(M);
+      for (int f = 0; f < n_fields; ++f)
+        {
+          rhs[f].compress(VectorOperation::add);
+          VectorType x(owned_s, comm);
+          SolverControl control(2000, std::max(1e-12 * rhs[f].l2_norm(), 1e-300));
+          SolverCG<VectorType> cg(control);
+          cg.solve(M, x, rhs[f], jacobi);
+          hang_s.distribute(x);
+          field[f] = x;
+        }
+    }
+
+    // Point values: each rank evaluates the points in its own cells; sums
+    // over ranks (a point on a face between ranks is averaged).
+    GridTools::Cache<dim> cache(triangulation, mapping);
+    const auto evaluate = [&](const std::vector<Point<dim>> &points) {
+      std::vector<double> sum(points.size() * n_fields, 0.0), count(points.size(), 0.0);
+      Vector<double> local(n);
+      typename Triangulation<dim>::active_cell_iterator hint = triangulation.begin_active();
+      for (std::size_t k = 0; k < points.size(); ++k)
+        {
+          // all the cells that hold the point (it may lie on a face between ranks)
+          std::pair<typename Triangulation<dim>::active_cell_iterator, Point<dim>> cp;
+          try
+            {
+              const auto first = GridTools::find_active_cell_around_point(cache, points[k], hint);
+              hint             = first.first;
+              const auto all =
+                GridTools::find_all_active_cells_around_point(mapping, triangulation, points[k], 1e-10, first);
+              bool found = false;
+              for (const auto &c : all)
+                if (c.first->is_locally_owned())
+                  {
+                    cp    = c;
+                    found = true;
+                    break;
+                  }
+              if (!found)
+                continue;
+            }
+          catch (...)
+            {
+              continue;
+            }
+          const typename DoFHandler<dim>::active_cell_iterator dc(&triangulation,
+                                                                  cp.first->level(),
+                                                                  cp.first->index(),
+                                                                  &dh_s);
+          for (int f = 0; f < n_fields; ++f)
+            {
+              dc->get_dof_values(field[f], local);
+              double v = 0;
+              for (unsigned int i = 0; i < n; ++i)
+                v += local(i) * fe_s.shape_value(i, cp.second);
+              sum[k * n_fields + f] += v;
+            }
+          count[k] += 1;
+        }
+      Utilities::MPI::sum(sum, comm, sum);
+      Utilities::MPI::sum(count, comm, count);
+      for (std::size_t k = 0; k < points.size(); ++k)
+        {
+          AssertThrow(count[k] > 0, ExcMessage("impact3d: a profile point lies outside the mesh"));
+          for (int f = 0; f < n_fields; ++f)
+            sum[k * n_fields + f] /= count[k];
+        }
+      return sum;
+    };
+
+    // The print centre: the deepest point of the residual surface on y = 0,
+    // a parabola through the deepest node and its neighbours.
+    std::vector<std::pair<double, double>> line; // (x, depth)
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      if (surface[i].owned && std::abs(surface[i].x[1]) < 1e-12 * L)
+        line.emplace_back(surface[i].x[0], -u(surface[i].dof[2]));
+    {
+      std::vector<std::vector<std::pair<double, double>>> all = Utilities::MPI::all_gather(comm, line);
+      line.clear();
+      for (const auto &v : all)
+        line.insert(line.end(), v.begin(), v.end());
+      std::sort(line.begin(), line.end());
+    }
+    std::size_t imax = 0;
+    for (std::size_t i = 0; i < line.size(); ++i)
+      if (line[i].second > line[imax].second)
+        imax = i;
+    res.print_centre_x_m = line[imax].first;
+    res.print_depth_m    = line[imax].second;
+    if (imax > 0 && imax + 1 < line.size())
+      {
+        const double x0 = line[imax - 1].first, x1 = line[imax].first, x2 = line[imax + 1].first;
+        const double d0 = line[imax - 1].second, d1 = line[imax].second, d2 = line[imax + 1].second;
+        // vertex of the parabola through three points
+        const double num = (x1 - x0) * (x1 - x0) * (d1 - d2) - (x1 - x2) * (x1 - x2) * (d1 - d0);
+        const double den = (x1 - x0) * (d1 - d2) - (x1 - x2) * (d1 - d0);
+        if (den != 0)
+          {
+            const double xv = x1 - 0.5 * num / den;
+            if (xv > x0 && xv < x2)
+              res.print_centre_x_m = xv;
+          }
+      }
+    if (vt0 == 0 && p.spin_rad_s == 0)
+      res.print_centre_x_m = 0; // a normal impact: the axis
+    // The print: the extent of all the surface ever in contact.
+    double xmin = std::numeric_limits<double>::max(), xmax = -xmin, ymax = 0;
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      if (surface[i].owned && ever_active[i])
+        {
+          xmin = std::min(xmin, surface[i].x[0]);
+          xmax = std::max(xmax, surface[i].x[0]);
+          ymax = std::max(ymax, surface[i].x[1]);
+        }
+    xmin               = Utilities::MPI::min(xmin, comm);
+    xmax               = Utilities::MPI::max(xmax, comm);
+    ymax               = Utilities::MPI::max(ymax, comm);
+    res.print_length_m = xmax > xmin ? xmax - xmin : 0;
+    res.print_width_m  = 2 * ymax;
+
+    const double nudge = 1e-8 * a_est, xp = res.print_centre_x_m;
+    const auto inside  = [&](double x, double y, double depth) {
+      return Point<dim>(x, std::max(std::abs(y), nudge), -std::min(std::max(depth, nudge), L - nudge));
+    };
+    const int np = b.profile_points;
+    std::vector<Point<dim>> pts;
+    res.depth_m.resize(np);
+    for (int i = 0; i < np; ++i)
+      {
+        res.depth_m[i] = b.profile_depth_m * i / (np - 1);
+        pts.push_back(inside(xp, 0, res.depth_m[i]));
+      }
+    std::vector<double> v = evaluate(pts);
+    res.sigma_xx_centre_Pa.resize(np);
+    res.sigma_yy_centre_Pa.resize(np);
+    res.sigma_zz_centre_Pa.resize(np);
+    res.peeq_centre.resize(np);
+    for (int i = 0; i < np; ++i)
+      {
+        res.sigma_xx_centre_Pa[i] = v[i * n_fields + 0];
+        res.sigma_yy_centre_Pa[i] = v[i * n_fields + 1];
+        res.sigma_zz_centre_Pa[i] = v[i * n_fields + 2];
+        res.peeq_centre[i]        = std::max(v[i * n_fields + 6], 0.0);
+      }
+    std::size_t imin = 0, jmin = 0;
+    for (int i = 0; i < np; ++i)
+      {
+        if (res.sigma_xx_centre_Pa[i] < res.sigma_xx_centre_Pa[imin])
+          imin = i;
+        if (res.sigma_yy_centre_Pa[i] < res.sigma_yy_centre_Pa[jmin])
+          jmin = i;
+      }
+    res.peak_residual_stress_Pa    = res.sigma_xx_centre_Pa[imin];
+    res.peak_residual_stress_yy_Pa = res.sigma_yy_centre_Pa[jmin];
+    res.depth_of_peak_m            = res.depth_m[imin];
+    res.compressive_depth_m        = res.depth_m.back();
+    for (int i = int(imin); i + 1 < np; ++i)
+      if (res.sigma_xx_centre_Pa[i] < 0 && res.sigma_xx_centre_Pa[i + 1] >= 0)
+        {
+          const double s0 = res.sigma_xx_centre_Pa[i], s1 = res.sigma_xx_centre_Pa[i + 1];
+          res.compressive_depth_m = res.depth_m[i] + (res.depth_m[i + 1] - res.depth_m[i]) * s0 / (s0 - s1);
+          break;
+        }
+
+    // Print-disc averages (radius: half the print width), Gauss in r and in
+    // the angle over the half disc y >= 0 (the other half is its mirror).
+    const double a_print = std::max(0.5 * res.print_width_m, 1e-3 * a_est);
+    const QGauss<1> gr(6), ga(6);
+    pts.clear();
+    for (int i = 0; i < np; ++i)
+      for (unsigned int j = 0; j < gr.size(); ++j)
+        for (unsigned int l = 0; l < ga.size(); ++l)
+          {
+            const double r = a_print * gr.point(j)[0], th = M_PI * ga.point(l)[0];
+            pts.push_back(inside(xp + r * std::cos(th), r * std::sin(th), res.depth_m[i]));
+          }
+    v = evaluate(pts);
+    res.sigma_xx_print_average_Pa.assign(np, 0.0);
+    res.sigma_yy_print_average_Pa.assign(np, 0.0);
+    res.sigma_rr_print_average_Pa.assign(np, 0.0);
+    std::size_t k = 0;
+    for (int i = 0; i < np; ++i)
+      for (unsigned int j = 0; j < gr.size(); ++j)
+        for (unsigned int l = 0; l < ga.size(); ++l, ++k)
+          {
+            const double th = M_PI * ga.point(l)[0], c = std::cos(th), s = std::sin(th);
+            const double wgt = 2 * gr.point(j)[0] * gr.weight(j) * ga.weight(l); // (2/a^2) r dr dth / pi
+            const double sxx = v[k * n_fields + 0], syy = v[k * n_fields + 1], sxy = v[k * n_fields + 3];
+            res.sigma_xx_print_average_Pa[i] += wgt * sxx;
+            res.sigma_yy_print_average_Pa[i] += wgt * syy;
+            res.sigma_rr_print_average_Pa[i] += wgt * (sxx * c * c + syy * s * s + 2 * sxy * s * c);
+          }
+
+    // Lines through the print centre at the depth of the peak.
+    const int nl = 61;
+    res.line_offset_m.resize(nl);
+    pts.clear();
+    for (int i = 0; i < nl; ++i)
+      {
+        res.line_offset_m[i] = 3 * a_est * (2.0 * i / (nl - 1) - 1);
+        pts.push_back(inside(xp + res.line_offset_m[i], 0, res.depth_of_peak_m));
+      }
+    for (int i = 0; i < nl; ++i)
+      pts.push_back(inside(xp, res.line_offset_m[i], res.depth_of_peak_m));
+    v = evaluate(pts);
+    for (int i = 0; i < nl; ++i)
+      {
+        res.sigma_xx_along_Pa.push_back(v[i * n_fields + 0]);
+        res.sigma_yy_along_Pa.push_back(v[i * n_fields + 1]);
+        res.sigma_xx_across_Pa.push_back(v[(nl + i) * n_fields + 0]);
+        res.sigma_yy_across_Pa.push_back(v[(nl + i) * n_fields + 1]);
+      }
+
+    if (!vtu_dir.empty())
+      {
+        DataOut<dim> out;
+        out.attach_triangulation(triangulation);
+        std::vector<DataComponentInterpretation::DataComponentInterpretation> vec(
+          dim, DataComponentInterpretation::component_is_part_of_vector);
+        out.add_data_vector(dof_handler,
+                            u,
+                            std::vector<std::string>(dim, "displacement_m"),
+                            vec);
+        for (int f = 0; f < n_fields; ++f)
+          out.add_data_vector(dh_s, field[f], field_names[f]);
+        Vector<float> rank(triangulation.n_active_cells());
+        rank = float(Utilities::MPI::this_mpi_process(comm));
+        out.add_data_vector(rank, "mpi_rank");
+        out.build_patches(mapping, b.fe_degree);
+        out.write_vtu_with_pvtu_record(vtu_dir + "/", vtu_base, 0, comm, 1);
+      }
+  }
+
+  Impact3DResult ObliqueImpact::run(const std::string &vtu_dir, const std::string &vtu_base)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    make_mesh();
+    setup_system();
+    Impact3DResult res;
+    res.mpi_ranks                  = Utilities::MPI::n_mpi_processes(comm);
+    res.normal_velocity_in_m_s     = vn0;
+    res.tangential_velocity_in_m_s = vt0;
+    res.spin_in_rad_s              = p.spin_rad_s;
+    res.dofs                       = dof_handler.n_dofs();
+    res.cells                      = triangulation.n_global_active_cells();
+    res.estimated_contact_radius_m = a_est;
+    res.fine_cell_size_m           = h;
+    res.target_half_width_m        = L;
+    res.kinetic_energy_in_J        = 0.5 * mass * (vn0 * vn0 + vt0 * vt0) + 0.5 * inertia * p.spin_rad_s * p.spin_rad_s;
+    log(format("impact3d: normal %.4g m/s, tangential %.4g m/s, spin %.4g rad/s, ", vn0, vt0, p.spin_rad_s) +
+        format("friction %.3g; %.0f cells, %.0f dofs on %.0f ranks; ",
+               p.friction_coefficient,
+               double(res.cells),
+               double(res.dofs),
+               res.mpi_ranks) +
+        format("estimated contact radius %.4g m, cell %.4g m, half width %.4g m", a_est, h, L));
+
+    const double dt_base = t_est / b.steps_per_contact_time;
+    double t = 0, delta = 0, vn = vn0, an = 0, F = 0, dt = dt_base;
+    double xc = 0, vt = vt0, at = 0, th = 0, w = p.spin_rad_s, al = 0;
+    double vn_b = vn0, vt_b = vt0, w_b = w; // at the last loaded state
+    double plastic_work = 0, max_peeq = 0, F_peak = 0, Ft_peak = 0, delta_max = 0;
+    bool separated    = false;
+    int cuts_in_a_row = 0;
+    res.history_time_s.push_back(0);
+    res.history_normal_force_N.push_back(0);
+    res.history_tangential_force_N.push_back(0);
+    res.history_penetration_m.push_back(0);
+    res.history_slip_velocity_m_s.push_back(vt0 - R * w);
+    VectorType u_saved(owned, comm);
+    std::vector<char> active_saved;
+    while (!separated)
+      {
+        if (res.time_steps >= b.max_steps)
+          throw SolverError("impact3d: no separation after " + std::to_string(b.max_steps) +
+                            " time steps ('Time stepping/Maximum steps')");
+        const double dt_goal   = (vn < 0 && F < 0.3 * F_peak) ? 0.25 * dt_base : dt_base;
+        dt                     = std::min(dt_goal, dt);
+        const double delta_new = delta + vn * dt + 0.5 * an * dt * dt;
+        const double xc_new    = xc + vt * dt + 0.5 * at * dt * dt;
+        const double th_new    = th + w * dt + 0.5 * al * dt * dt;
+        const double ds_shot   = (xc_new - xc) - R * (th_new - th);
+        int its                = 0;
+        u_saved                = u_owned;
+        active_saved           = active;
+        if (!solve_equilibrium(delta_new, xc_new, ds_shot, dt, true, its))
+          {
+            u_owned = u_saved;
+            u       = u_owned;
+            active  = active_saved;
+            ++res.step_cuts;
+            if (++cuts_in_a_row > b.max_step_cuts)
+              throw SolverError(format("impact3d: Newton iterations failed at t = %.4g s after %.0f step cuts "
+                                       "(dt = %.3g s); try 'Time stepping/Maximum step cuts' or a finer mesh",
+                                       t,
+                                       double(b.max_step_cuts),
+                                       dt));
+            dt *= 0.5;
+            log(format("  Newton failure at t = %.4g s, step cut to %.3g s", t, dt));
+            continue;
+          }
+        cuts_in_a_row = 0;
+        res.newton_iterations += its;
+        ++res.time_steps;
+        const double Fn_new = F_normal, Ft_new = F_tangential;
+        const double an_new = -Fn_new / mass, at_new = -Ft_new / mass, al_new = R * Ft_new / inertia;
+        const double vn_new = vn + 0.5 * (an + an_new) * dt;
+        const double vt_new = vt + 0.5 * (at + at_new) * dt;
+        const double w_new  = w + 0.5 * (al + al_new) * dt;
+        // frictional work on the target's surface: -(force on the shot) . (slip of the shot), summed
+        {
+          double wf = 0;
+          for (std::size_t i = 0; i < surface.size(); ++i)
+            if (surface[i].owned && active[i])
+              {
+                const double dux = u(surface[i].dof[0]) - u_committed(surface[i].dof[0]);
+                const double duy = u(surface[i].dof[1]) - u_committed(surface[i].dof[1]);
+                wf += 0.5 * (T_now[i][0] + T_old[i][0]) * (ds_shot - dux) + 0.5 * (T_now[i][1] + T_old[i][1]) * (-duy);
+              }
+          friction_slip_work += 2 * Utilities::MPI::sum(wf, comm);
+        }
+        commit_step(plastic_work, max_peeq);
+        if (vn > 0 && vn_new <= 0 && an_new < 0)
+          delta_max = std::max(delta_max, delta_new - vn_new * vn_new / (2 * an_new));
+        delta_max = std::max(delta_max, delta_new);
+        F_peak    = std::max(F_peak, Fn_new);
+        Ft_peak   = std::max(Ft_peak, std::abs(Ft_new));
+        vn_b      = vn;
+        vt_b      = vt;
+        w_b       = w;
+        t += dt;
+        delta = delta_new;
+        vn    = vn_new;
+        an    = an_new;
+        xc    = xc_new;
+        vt    = vt_new;
+        at    = at_new;
+        th    = th_new;
+        w     = w_new;
+        al    = al_new;
+        F     = Fn_new;
+        dt    = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
+        log(format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
+            format("v = %.5g m/s, F_t = %.5g N, v_t = %.5g m/s, %.0f Newton iterations", vn, Ft_new, vt, its));
+        res.history_time_s.push_back(t);
+        res.history_normal_force_N.push_back(F);
+        res.history_tangential_force_N.push_back(Ft_new);
+        res.history_penetration_m.push_back(delta);
+        res.history_slip_velocity_m_s.push_back(vt - R * w);
+        if (F <= 0 && F_peak > 0 && vn < 0)
+          separated = true;
+      }
+    // End of contact inside the last step (as the axisymmetric model):
+    // F^(2/3) linear in delta from the two last loaded states, the impulse
+    // of F_b (1 - s)^(3/2) over the rest, 0.4 F_b tau; the tangential force
+    // is taken to fall in proportion.
+    {
+      const std::size_t nh = res.history_normal_force_N.size();
+      const double t_b = res.history_time_s[nh - 2], d_b = res.history_penetration_m[nh - 2],
+                   F_b = res.history_normal_force_N[nh - 2], Ft_b = res.history_tangential_force_N[nh - 2];
+      double tau = t - t_b;
+      if (nh >= 3 && res.history_normal_force_N[nh - 3] > F_b && F_b > 0)
+        {
+          const double d_a = res.history_penetration_m[nh - 3], F_a = res.history_normal_force_N[nh - 3];
+          const double ka = std::pow(F_a, 2.0 / 3.0), kb = std::pow(F_b, 2.0 / 3.0);
+          const double d_sep = d_b - kb * (d_a - d_b) / (ka - kb);
+          if (vn_b < 0)
+            tau = std::min(std::max((d_sep - d_b) / vn_b, 0.0), t - t_b);
+        }
+      res.contact_time_s              = t_b + tau;
+      res.normal_velocity_out_m_s     = -(vn_b - 0.4 * F_b / mass * tau);
+      res.tangential_velocity_out_m_s = vt_b - 0.4 * Ft_b / mass * tau;
+      res.spin_out_rad_s              = w_b + 0.4 * R * Ft_b / inertia * tau;
+      res.sliding_distance_m          = xc;
+    }
+    // Residual state: no contact, plastic strains kept.
+    std::fill(active.begin(), active.end(), 0);
+    int its = 0;
+    if (!solve_equilibrium(0, xc, 0, 1.0, false, its))
+      throw SolverError("impact3d: the residual state (no contact) did not reach equilibrium");
+    res.newton_iterations += its;
+    commit_step(plastic_work, max_peeq);
+
+    res.peak_force_N            = F_peak;
+    res.peak_tangential_force_N = Ft_peak;
+    res.max_penetration_m       = delta_max;
+    res.restitution_normal      = res.normal_velocity_out_m_s / vn0;
+    res.kinetic_energy_out_J    = 0.5 * mass *
+                                 (res.normal_velocity_out_m_s * res.normal_velocity_out_m_s +
+                                  res.tangential_velocity_out_m_s * res.tangential_velocity_out_m_s) +
+                               0.5 * inertia * res.spin_out_rad_s * res.spin_out_rad_s;
+    res.plastic_work_J    = Utilities::MPI::sum(plastic_work, comm);
+    res.frictional_work_J = friction_slip_work;
+    res.max_peeq          = Utilities::MPI::max(max_peeq, comm);
+    extract(res, vtu_dir, vtu_base);
+    if (res.print_width_m > 2 * (b.fine_zone_radius * a_est))
+      log(format("  warning: the print (width %.4g m) left the fine zone (%.4g m): raise 'Mesh/Fine zone radius'",
+                 res.print_width_m,
+                 2 * b.fine_zone_radius * a_est));
+
+    res.linear_iterations = linear_iterations;
+    res.time_assembly_s   = time_assembly;
+    res.time_solve_s      = time_solve;
+    Utilities::System::MemoryStats mem;
+    Utilities::System::get_memory_stats(mem);
+    res.memory_MB   = Utilities::MPI::sum(double(mem.VmRSS) / 1024.0, comm);
+    res.converged   = true;
+    res.wall_time_s = Utilities::MPI::max(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), comm);
+    log(format("  normal restitution %.5f, tangential velocity out %.5g m/s, spin out %.5g rad/s, peak force %.5g N",
+               res.restitution_normal,
+               res.tangential_velocity_out_m_s,
+               res.spin_out_rad_s,
+               res.peak_force_N));
+    log(format("  print %.4g x %.4g m, depth %.4g m, peak residual stress %.5g Pa",
+               res.print_length_m,
+               res.print_width_m,
+               res.print_depth_m,
+               res.peak_residual_stress_Pa) +
+        format(" at %.4g m, compressive depth %.4g m", res.depth_of_peak_m, res.compressive_depth_m));
+    log(format("  %.0f steps, %.0f Newton iterations, %.0f GMRES iterations, %.0f step cuts, ",
+               res.time_steps,
+               res.newton_iterations,
+               res.linear_iterations,
+               res.step_cuts) +
+        format("%.3g s (assembly %.3g s, linear solves %.3g s), %.4g MB", res.wall_time_s, time_assembly, time_solve, res.memory_MB));
+    return res;
+  }
+
+  Impact3DResult simulate_impact_3d(const Impact3DParameters &p,
+                                    MPI_Comm comm,
+                                    std::function<void(const std::string &)> log,
+                                    const std::string &vtu_dir,
+                                    const std::string &vtu_base)
+  {
+    require(p.impact_speed_m_s > 0, "Impact velocity", p.impact_speed_m_s, "> 0 m/s");
+    require(p.incidence_angle_deg >= 0 && p.incidence_angle_deg <= 80,
+            "Three-d/Incidence angle",
+            p.incidence_angle_deg,
+            "in [0, 80] degrees");
+    ObliqueImpact model(p, comm, std::move(log));
+    return model.run(vtu_dir, vtu_base);
+  }
+} // namespace usp::impact_fe::three_d

@@ -1,0 +1,86 @@
+// Entries of the 3D impact model: the axisymmetric model's (shot, target
+// material, mesh fine zone, time stepping, output) plus "Three-d".
+#include <cmath>
+
+#include "common/errors.h"
+#include "impact_fe/three_d/impact_3d.h"
+
+namespace usp::impact_fe::three_d
+{
+  using dealii::Patterns::Bool;
+  using dealii::Patterns::Double;
+  using dealii::Patterns::Integer;
+
+  double Impact3DParameters::normal_velocity() const
+  {
+    return impact_speed_m_s * std::cos(incidence_angle_deg * M_PI / 180.0);
+  }
+  double Impact3DParameters::tangential_velocity() const
+  {
+    return impact_speed_m_s * std::sin(incidence_angle_deg * M_PI / 180.0);
+  }
+
+  void declare_impact_3d_parameters(dealii::ParameterHandler &prm)
+  {
+    declare_impact_parameters(prm);
+    prm.enter_subsection("Three-d");
+    prm.declare_entry("Incidence angle",
+                      "0",
+                      Double(0, 80),
+                      "Angle between the shot's velocity and the inward surface normal (degrees, 0 = normal "
+                      "impact, at most 80). The speed is 'Impact velocity'; the tangential part is along +x.");
+    prm.declare_entry("Spin",
+                      "0",
+                      Double(-1e7, 1e7),
+                      "Initial spin of the shot about +y, the normal of the incidence plane (rad/s). "
+                      "Positive spin moves the shot's lowest point towards -x.");
+    prm.declare_entry("Friction coefficient",
+                      "0",
+                      Double(0, 2),
+                      "Coulomb friction coefficient mu between shot and target (-); 0: frictionless.");
+    prm.declare_entry("Stick stiffness",
+                      "100",
+                      Double(1, 1e6),
+                      "Penalty of the regularised stick, in units of E h (E the target's Young's modulus, "
+                      "h the fine cell size) per node (-). The result must not depend on it: "
+                      "docs/theory_impact_3d.md shows 100 and 1000 agree.");
+    prm.declare_entry("Transition layers",
+                      "2",
+                      Integer(1, 8),
+                      "Cells of each size kept around the finer zone when the octree mesh coarsens away "
+                      "from the contact (-).");
+    prm.declare_entry("Linear tolerance",
+                      "1e-8",
+                      Double(1e-14, 1e-2),
+                      "CG tolerance relative to the norm of the right-hand side (-).");
+    prm.leave_subsection();
+  }
+
+  Impact3DParameters parse_impact_3d_parameters(dealii::ParameterHandler &prm)
+  {
+    Impact3DParameters p;
+    p.base = parse_impact_parameters(prm);
+    if (!p.base.velocities_m_s.empty())
+      throw InputError("entry 'Velocities' = " + prm.get("Velocities") +
+                       ": must be empty for impact3d (one impact per run; 'Impact velocity' is the speed)");
+    if (p.base.dynamic_target)
+      throw InputError("entry 'Time stepping/Target inertia' = true: must be false for impact3d "
+                       "(the 3D target is quasi-static)");
+    p.impact_speed_m_s = p.base.impact_velocity_m_s;
+    p.write_vtu        = p.base.write_vtu;
+    prm.enter_subsection("Three-d");
+    p.incidence_angle_deg  = prm.get_double("Incidence angle");
+    p.spin_rad_s           = prm.get_double("Spin");
+    p.friction_coefficient = prm.get_double("Friction coefficient");
+    p.stick_stiffness      = prm.get_double("Stick stiffness");
+    p.transition_layers    = prm.get_integer("Transition layers");
+    p.linear_tolerance     = prm.get_double("Linear tolerance");
+    prm.leave_subsection();
+    require(p.incidence_angle_deg >= 0 && p.incidence_angle_deg <= 80,
+            "Three-d/Incidence angle",
+            p.incidence_angle_deg,
+            "in [0, 80] degrees");
+    require(p.base.fe_degree <= 2, "Mesh/Finite element degree", p.base.fe_degree, "1 or 2 for impact3d");
+    return p;
+  }
+} // namespace usp::impact_fe::three_d
