@@ -94,13 +94,13 @@ TEST(Impact3D, NormalImpactMatchesAxisymmetric)
                 "restitution %.5f / %.5f (%+.2f %%), peak force %.5g / %.5g N (%+.2f %%), "
                 "sigma_yy peak %.5g Pa; 3D %lld dofs %.3g s, axisymmetric %d dofs %.3g s\n",
                 r3.peak_residual_stress_Pa,
-                r2.peak_residual_stress_Pa,
-                100 * rel(r3.peak_residual_stress_Pa, r2.peak_residual_stress_Pa),
+                r2.peak_centre_residual_stress_Pa,
+                100 * rel(r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa),
                 r3.compressive_depth_m,
-                r2.compressive_depth_m,
-                100 * rel(r3.compressive_depth_m, r2.compressive_depth_m),
+                r2.compressive_depth_centre_m,
+                100 * rel(r3.compressive_depth_m, r2.compressive_depth_centre_m),
                 r3.depth_of_peak_m,
-                r2.depth_of_peak_m,
+                r2.depth_of_peak_centre_m,
                 r3.restitution_normal,
                 r2.restitution,
                 100 * rel(r3.restitution_normal, r2.restitution),
@@ -112,8 +112,8 @@ TEST(Impact3D, NormalImpactMatchesAxisymmetric)
                 r3.wall_time_s,
                 r2.dofs,
                 r2.wall_time_s);
-  EXPECT_LT(std::abs(rel(r3.peak_residual_stress_Pa, r2.peak_residual_stress_Pa)), 0.30);
-  EXPECT_LT(std::abs(rel(r3.compressive_depth_m, r2.compressive_depth_m)), 0.03);
+  EXPECT_LT(std::abs(rel(r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa)), 0.30);
+  EXPECT_LT(std::abs(rel(r3.compressive_depth_m, r2.compressive_depth_centre_m)), 0.03);
   EXPECT_LT(std::abs(rel(r3.peak_force_N, r2.peak_force_N)), 0.02);
   // axial symmetry of the 3D solution: sigma_xx = sigma_yy on the axis
   EXPECT_LT(std::abs(rel(r3.peak_residual_stress_yy_Pa, r3.peak_residual_stress_Pa)), 0.02);
@@ -149,11 +149,12 @@ TEST(Impact3D, FrictionlessKeepsTangentialVelocity)
 //     v_t,out = v_t,in - mu (v_n,in + v_n,out),  omega_out = 5/2 mu (v_n,in + v_n,out) / R.
 TEST(Impact3D, GrossSlidingMatchesImpulseTheory)
 {
-  const Impact3DParameters p = parameters_3d(with(cheap, {"Three-d/Incidence angle=45", "Three-d/Friction coefficient=0.1"}));
-  const Impact3DResult r     = run(p);
-  const double Jn            = r.normal_velocity_in_m_s + r.normal_velocity_out_m_s; // normal impulse / m
-  const double dvt           = r.tangential_velocity_in_m_s - r.tangential_velocity_out_m_s;
-  const double w_theory      = 2.5 * 0.1 * Jn / p.base.shot_radius();
+  const Impact3DParameters p =
+    parameters_3d(with(cheap, {"Three-d/Incidence angle=45", "Three-d/Friction coefficient=0.1"}));
+  const Impact3DResult r = run(p);
+  const double Jn        = r.normal_velocity_in_m_s + r.normal_velocity_out_m_s; // normal impulse / m
+  const double dvt       = r.tangential_velocity_in_m_s - r.tangential_velocity_out_m_s;
+  const double w_theory  = 2.5 * 0.1 * Jn / p.base.shot_radius();
   if (root())
     std::printf("gross sliding mu 0.1, 45 deg: dv_t %.6g m/s, mu J_n/m %.6g m/s (%+.2f %%), spin %.6g rad/s, "
                 "theory %.6g (%+.2f %%), peak residual sigma_xx %.5g Pa, sigma_yy %.5g Pa\n",
@@ -197,21 +198,23 @@ TEST(Impact3D, StickSlipLeavesRolling)
 // 1 vs 2 ranks (run under mpirun -np 2; on one rank it compares a run with itself).
 TEST(Impact3D, TwoRanksAgreeWithOne)
 {
-  const Impact3DParameters p = parameters_3d(with(cheap, {"Three-d/Incidence angle=45", "Three-d/Friction coefficient=0.1"}));
-  const Impact3DResult all   = run(p, MPI_COMM_WORLD);
-  const Impact3DResult one   = run(p, MPI_COMM_SELF);
+  const Impact3DParameters p =
+    parameters_3d(with(cheap, {"Three-d/Incidence angle=45", "Three-d/Friction coefficient=0.1"}));
+  const Impact3DResult all = run(p, MPI_COMM_WORLD);
+  const Impact3DResult one = run(p, MPI_COMM_SELF);
   if (root())
-    std::printf("%d ranks / 1 rank: peak residual stress %.10g / %.10g Pa, tangential velocity out %.10g / %.10g "
-                "m/s, restitution %.10g / %.10g, time steps %d / %d\n",
-                all.mpi_ranks,
-                all.peak_residual_stress_Pa,
-                one.peak_residual_stress_Pa,
-                all.tangential_velocity_out_m_s,
-                one.tangential_velocity_out_m_s,
-                all.restitution_normal,
-                one.restitution_normal,
-                all.time_steps,
-                one.time_steps);
+    std::printf(
+      "%d ranks / 1 rank: peak residual stress %.10g / %.10g Pa, tangential velocity out %.10g / %.10g "
+      "m/s, restitution %.10g / %.10g, time steps %d / %d\n",
+      all.mpi_ranks,
+      all.peak_residual_stress_Pa,
+      one.peak_residual_stress_Pa,
+      all.tangential_velocity_out_m_s,
+      one.tangential_velocity_out_m_s,
+      all.restitution_normal,
+      one.restitution_normal,
+      all.time_steps,
+      one.time_steps);
   EXPECT_EQ(all.time_steps, one.time_steps);
   EXPECT_LT(std::abs(rel(all.peak_residual_stress_Pa, one.peak_residual_stress_Pa)), 1e-5);
   EXPECT_LT(std::abs(rel(all.tangential_velocity_out_m_s, one.tangential_velocity_out_m_s)), 1e-5);
