@@ -28,6 +28,8 @@
 // Linear systems: Dirichlet and active rows eliminated locally (so the
 // matrix is not symmetric: GMRES), preconditioned by Trilinos ML AMG with
 // the three translations as near-null space.
+#include "impact_fe/three_d/impact_3d.h"
+
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/utilities.h>
@@ -62,7 +64,6 @@
 
 #include "common/errors.h"
 #include "impact_fe/j2_plasticity.h"
-#include "impact_fe/three_d/impact_3d.h"
 
 namespace usp::impact_fe::three_d
 {
@@ -90,9 +91,9 @@ namespace usp::impact_fe::three_d
     // Boundary ids of the colorized box.
     constexpr types::boundary_id symmetry_plane = 2, bottom = 4, top = 5;
     // Projected fields.
-    constexpr int n_fields                   = 7;
-    const char *const field_names[n_fields] = {
-      "sigma_xx_Pa", "sigma_yy_Pa", "sigma_zz_Pa", "sigma_xy_Pa", "sigma_xz_Pa", "sigma_yz_Pa", "peeq"};
+    constexpr int n_fields = 7;
+    const char *const field_names[n_fields] =
+      {"sigma_xx_Pa", "sigma_yy_Pa", "sigma_zz_Pa", "sigma_xy_Pa", "sigma_xz_Pa", "sigma_yz_Pa", "peeq"};
   } // namespace
 
   class ObliqueImpact
@@ -125,10 +126,10 @@ namespace usp::impact_fe::three_d
     std::vector<SurfaceNode> surface; // locally relevant, not hanging
     std::vector<char> active, ever_active;
     std::vector<Tensor<1, 2>> T_old, T_now; // friction forces at the nodes (owned)
-    std::vector<char> friction_state;        // 0 not set, 1 stick, 2 slip (this Newton loop)
+    std::vector<char> friction_state;       // 0 not set, 1 stick, 2 slip (this Newton loop)
     std::vector<Tensor<1, 2>> slip_direction;
     static constexpr int freeze_friction_after = 6;
-    long long n_surface_global = 0;
+    long long n_surface_global                 = 0;
 
     std::vector<PlasticState> history, trial;
     std::vector<Tensor2> stress_history, stress_trial;
@@ -177,10 +178,10 @@ namespace usp::impact_fe::three_d
     // contact radii) in 2 x 1 x 1 coarse cells, refined K times where a cell
     // lies within 'Transition layers' of its own size of the fine zone,
     // which so ends up with cubes of size h = a_est / 'Cells per contact radius'.
-    h             = a_est / b.cells_per_contact_radius;
-    const int K   = int(std::ceil(std::log2(b.target_size * b.cells_per_contact_radius) - 1e-9));
-    L             = h * std::pow(2.0, K);
-    slide_est     = std::abs(vt0) * t_est + std::abs(p.spin_rad_s) * R * t_est;
+    h              = a_est / b.cells_per_contact_radius;
+    const int K    = int(std::ceil(std::log2(b.target_size * b.cells_per_contact_radius) - 1e-9));
+    L              = h * std::pow(2.0, K);
+    slide_est      = std::abs(vt0) * t_est + std::abs(p.spin_rad_s) * R * t_est;
     const double r = b.fine_zone_radius * a_est;
     const Point<dim> lo(-r, 0, -b.fine_zone_depth * a_est), hi(r + slide_est, r, 0);
     GridGenerator::subdivided_hyper_rectangle(
@@ -229,7 +230,8 @@ namespace usp::impact_fe::three_d
 
     // Homogeneous Dirichlet rows (owned, not hanging): the bottom, and u_y on the symmetry plane.
     std::map<types::global_dof_index, double> bv;
-    VectorTools::interpolate_boundary_values(mapping, dof_handler, bottom, Functions::ZeroFunction<dim>(dim), bv);
+    VectorTools::interpolate_boundary_values(
+      mapping, dof_handler, bottom, Functions::ZeroFunction<dim>(dim), bv);
     VectorTools::interpolate_boundary_values(mapping,
                                              dof_handler,
                                              symmetry_plane,
@@ -257,7 +259,7 @@ namespace usp::impact_fe::three_d
               std::map<unsigned int, SurfaceNode> by_base;
               for (unsigned int i = 0; i < fdofs.size(); ++i)
                 {
-                  const auto ci                  = fe.face_system_to_component_index(i);
+                  const auto ci                    = fe.face_system_to_component_index(i);
                   by_base[ci.second].dof[ci.first] = fdofs[i];
                 }
               for (auto &kv : by_base)
@@ -314,7 +316,7 @@ namespace usp::impact_fe::three_d
     std::vector<std::array<double, 9>> H(n);
     double C[3][3][3][3];
     Tensor4 tangent;
-    bool failed = false;
+    bool failed   = false;
     system_matrix = 0;
     f_int         = 0;
     for (const auto &cell : dof_handler.active_cell_iterators())
@@ -429,7 +431,7 @@ namespace usp::impact_fe::three_d
         // Constrained rows, contact forces, friction.
         std::map<types::global_dof_index, double> fixed = dirichlet;
         double gap_error = 0, reference = 0, Fn = 0, Ft = 0;
-        rhs                                       = f_int;
+        rhs = f_int;
         rhs *= -1.0;
         for (std::size_t i = 0; i < surface.size(); ++i)
           {
@@ -438,10 +440,10 @@ namespace usp::impact_fe::three_d
             T_now[i] = Tensor<1, 2>();
             if (!active[i])
               continue;
-            const double gap        = sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2]);
+            const double gap         = sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2]);
             fixed[surface[i].dof[2]] = gap;
-            gap_error               = std::max(gap_error, std::abs(gap));
-            const double P          = -f_int(surface[i].dof[2]);
+            gap_error                = std::max(gap_error, std::abs(gap));
+            const double P           = -f_int(surface[i].dof[2]);
             reference += std::abs(P);
             Fn += P;
             if (mu > 0)
@@ -645,9 +647,13 @@ namespace usp::impact_fe::three_d
           try
             {
               const auto first = GridTools::find_active_cell_around_point(cache, points[k], hint);
-              hint             = first.first;
-              const auto all =
-                GridTools::find_all_active_cells_around_point(mapping, triangulation, points[k], 1e-10, first);
+              // On a distributed mesh the point may lie outside this rank's
+              // owned and ghost cells: nothing to evaluate here.
+              if (first.first.state() != IteratorState::valid || first.first->is_artificial())
+                continue;
+              hint           = first.first;
+              const auto all = GridTools::find_all_active_cells_around_point(
+                mapping, triangulation, points[k], 1e-10, first);
               bool found = false;
               for (const auto &c : all)
                 if (c.first->is_locally_owned())
@@ -739,7 +745,7 @@ namespace usp::impact_fe::three_d
     res.print_width_m  = 2 * ymax;
 
     const double nudge = 1e-8 * a_est, xp = res.print_centre_x_m;
-    const auto inside  = [&](double x, double y, double depth) {
+    const auto inside = [&](double x, double y, double depth) {
       return Point<dim>(x, std::max(std::abs(y), nudge), -std::min(std::max(depth, nudge), L - nudge));
     };
     const int np = b.profile_points;
@@ -837,10 +843,7 @@ namespace usp::impact_fe::three_d
         out.attach_triangulation(triangulation);
         std::vector<DataComponentInterpretation::DataComponentInterpretation> vec(
           dim, DataComponentInterpretation::component_is_part_of_vector);
-        out.add_data_vector(dof_handler,
-                            u,
-                            std::vector<std::string>(dim, "displacement_m"),
-                            vec);
+        out.add_data_vector(dof_handler, u, std::vector<std::string>(dim, "displacement_m"), vec);
         for (int f = 0; f < n_fields; ++f)
           out.add_data_vector(dh_s, field[f], field_names[f]);
         Vector<float> rank(triangulation.n_active_cells());
@@ -866,7 +869,8 @@ namespace usp::impact_fe::three_d
     res.estimated_contact_radius_m = a_est;
     res.fine_cell_size_m           = h;
     res.target_half_width_m        = L;
-    res.kinetic_energy_in_J        = 0.5 * mass * (vn0 * vn0 + vt0 * vt0) + 0.5 * inertia * p.spin_rad_s * p.spin_rad_s;
+    res.kinetic_energy_in_J =
+      0.5 * mass * (vn0 * vn0 + vt0 * vt0) + 0.5 * inertia * p.spin_rad_s * p.spin_rad_s;
     log(format("impact3d: normal %.4g m/s, tangential %.4g m/s, spin %.4g rad/s, ", vn0, vt0, p.spin_rad_s) +
         format("friction %.3g; %.0f cells, %.0f dofs on %.0f ranks; ",
                p.friction_coefficient,
@@ -910,11 +914,12 @@ namespace usp::impact_fe::three_d
             active  = active_saved;
             ++res.step_cuts;
             if (++cuts_in_a_row > b.max_step_cuts)
-              throw SolverError(format("impact3d: Newton iterations failed at t = %.4g s after %.0f step cuts "
-                                       "(dt = %.3g s); try 'Time stepping/Maximum step cuts' or a finer mesh",
-                                       t,
-                                       double(b.max_step_cuts),
-                                       dt));
+              throw SolverError(
+                format("impact3d: Newton iterations failed at t = %.4g s after %.0f step cuts "
+                       "(dt = %.3g s); try 'Time stepping/Maximum step cuts' or a finer mesh",
+                       t,
+                       double(b.max_step_cuts),
+                       dt));
             dt *= 0.5;
             log(format("  Newton failure at t = %.4g s, step cut to %.3g s", t, dt));
             continue;
@@ -935,7 +940,8 @@ namespace usp::impact_fe::three_d
               {
                 const double dux = u(surface[i].dof[0]) - u_committed(surface[i].dof[0]);
                 const double duy = u(surface[i].dof[1]) - u_committed(surface[i].dof[1]);
-                wf += 0.5 * (T_now[i][0] + T_old[i][0]) * (ds_shot - dux) + 0.5 * (T_now[i][1] + T_old[i][1]) * (-duy);
+                wf += 0.5 * (T_now[i][0] + T_old[i][0]) * (ds_shot - dux) +
+                      0.5 * (T_now[i][1] + T_old[i][1]) * (-duy);
               }
           friction_slip_work += 2 * Utilities::MPI::sum(wf, comm);
         }
@@ -960,8 +966,9 @@ namespace usp::impact_fe::three_d
         al    = al_new;
         F     = Fn_new;
         dt    = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
-        log(format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
-            format("v = %.5g m/s, F_t = %.5g N, v_t = %.5g m/s, %.0f Newton iterations", vn, Ft_new, vt, its));
+        log(
+          format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
+          format("v = %.5g m/s, F_t = %.5g N, v_t = %.5g m/s, %.0f Newton iterations", vn, Ft_new, vt, its));
         res.history_time_s.push_back(t);
         res.history_normal_force_N.push_back(F);
         res.history_tangential_force_N.push_back(Ft_new);
@@ -1014,24 +1021,27 @@ namespace usp::impact_fe::three_d
     res.max_peeq          = Utilities::MPI::max(max_peeq, comm);
     extract(res, vtu_dir, vtu_base);
     if (res.print_width_m > 2 * (b.fine_zone_radius * a_est))
-      log(format("  warning: the print (width %.4g m) left the fine zone (%.4g m): raise 'Mesh/Fine zone radius'",
-                 res.print_width_m,
-                 2 * b.fine_zone_radius * a_est));
+      log(format(
+        "  warning: the print (width %.4g m) left the fine zone (%.4g m): raise 'Mesh/Fine zone radius'",
+        res.print_width_m,
+        2 * b.fine_zone_radius * a_est));
 
     res.linear_iterations = linear_iterations;
     res.time_assembly_s   = time_assembly;
     res.time_solve_s      = time_solve;
     Utilities::System::MemoryStats mem;
     Utilities::System::get_memory_stats(mem);
-    res.memory_MB   = Utilities::MPI::sum(double(mem.VmRSS) / 1024.0, comm);
-    res.converged   = true;
-    res.wall_time_s = Utilities::MPI::max(
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), comm);
-    log(format("  normal restitution %.5f, tangential velocity out %.5g m/s, spin out %.5g rad/s, peak force %.5g N",
-               res.restitution_normal,
-               res.tangential_velocity_out_m_s,
-               res.spin_out_rad_s,
-               res.peak_force_N));
+    res.memory_MB = Utilities::MPI::sum(double(mem.VmRSS) / 1024.0, comm);
+    res.converged = true;
+    res.wall_time_s =
+      Utilities::MPI::max(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                          comm);
+    log(format(
+      "  normal restitution %.5f, tangential velocity out %.5g m/s, spin out %.5g rad/s, peak force %.5g N",
+      res.restitution_normal,
+      res.tangential_velocity_out_m_s,
+      res.spin_out_rad_s,
+      res.peak_force_N));
     log(format("  print %.4g x %.4g m, depth %.4g m, peak residual stress %.5g Pa",
                res.print_length_m,
                res.print_width_m,
@@ -1043,7 +1053,11 @@ namespace usp::impact_fe::three_d
                res.newton_iterations,
                res.linear_iterations,
                res.step_cuts) +
-        format("%.3g s (assembly %.3g s, linear solves %.3g s), %.4g MB", res.wall_time_s, time_assembly, time_solve, res.memory_MB));
+        format("%.3g s (assembly %.3g s, linear solves %.3g s), %.4g MB",
+               res.wall_time_s,
+               time_assembly,
+               time_solve,
+               res.memory_MB));
     return res;
   }
 

@@ -10,8 +10,10 @@ foreach(_t NormalImpactMatchesAxisymmetric FrictionlessKeepsTangentialVelocity
   add_test(NAME impact_3d.${_t} COMMAND test_impact_3d --gtest_filter=Impact3D.${_t})
   set_tests_properties(impact_3d.${_t} PROPERTIES LABELS physics TIMEOUT 600)
 endforeach()
-# The 1 vs 2 ranks test (Impact3D.TwoRanksAgreeWithOne under mpirun -np 2)
-# is not registered: on 2 ranks the run stops in a Trilinos matrix compress
-# (docs/theory_impact_3d.md, open points). To try it:
+# The 1 vs 2 ranks tests (Impact3D.TwoRanksAgreeWithOne*, under mpirun -np 2)
+# are not registered yet. Frictionless, 2 ranks now run to the end but differ
+# from 1 rank by 0.13 % on the peak (more than solver tolerance); with
+# friction a Trilinos compress error stops the run (docs/theory_impact_3d.md,
+# open points). To try them:
 #   OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -np 2 \
-#     test_impact_3d --gtest_filter=Impact3D.TwoRanksAgreeWithOne
+#     test_impact_3d --gtest_filter='Impact3D.TwoRanksAgreeWithOne*'
