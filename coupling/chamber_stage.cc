@@ -365,16 +365,6 @@ namespace usp::coupling
 
   namespace
   {
-    void write_histogram(H5Writer &h5,
-                         const std::string &name,
-                         const dynamics::Histogram &hist,
-                         const std::string &unit,
-                         const std::string &what)
-    {
-      h5.write(name + "/lower_edge", hist.lower_edge, unit, "lower bin edges of the histogram of " + what);
-      h5.write(name + "/percent", hist.percent, "%", "share of the sample impacts in each bin, " + what);
-    }
-
     void plot(RunFolder &folder)
     {
       const std::string script = std::string(USP_SOURCE_DIR) + "/scripts/plot_chamber.py";
@@ -391,6 +381,44 @@ namespace usp::coupling
                    folder.path("plot_chamber.log"));
     }
   } // namespace
+
+  void write_histogram(H5Writer &h5,
+                       const std::string &name,
+                       const dynamics::Histogram &hist,
+                       const std::string &unit,
+                       const std::string &what)
+  {
+    h5.write(name + "/lower_edge", hist.lower_edge, unit, "lower bin edges of the histogram of " + what);
+    h5.write(name + "/percent", hist.percent, "%", "share of the sample impacts in each bin, " + what);
+  }
+
+  void write_impact_statistics(H5Writer &h5, const dynamics::ImpactStatistics &st)
+  {
+    write_histogram(
+      h5, "histograms/normal_velocity", st.normal_velocity, "m/s", "the normal impact velocity");
+    write_histogram(h5, "histograms/angle", st.angle, "deg", "the incidence angle");
+    write_histogram(h5,
+                    "histograms/normal_velocity_angle_below_10",
+                    st.normal_velocity_angle_below_10,
+                    "m/s",
+                    "the normal velocity of impacts at angles below 10 deg (per cent of all impacts)");
+    write_histogram(h5,
+                    "histograms/normal_velocity_angle_above_60",
+                    st.normal_velocity_angle_above_60,
+                    "m/s",
+                    "the normal velocity of impacts at angles above 60 deg (per cent of all impacts)");
+    h5.write_matrix("coverage/map",
+                    st.coverage_map,
+                    st.map_ny,
+                    st.map_nx,
+                    "1",
+                    "covered share of each tile of the sample (rows along y, columns along x)");
+    h5.write("coverage/tile_size",
+             std::vector<double>{st.map_dx, st.map_dy},
+             "m",
+             "tile edges along x and y");
+    h5.write("coverage/rate", std::vector<double>{st.coverage_rate}, "1", "covered share of the sample area");
+  }
 
   ChamberStageResult run_chamber_stage(const dynamics::ChamberParameters &p, usp::RunContext &ctx)
   {
@@ -567,30 +595,7 @@ namespace usp::coupling
     result.rotational_energy_share  = spin_samples > 0 ? spin_share_sum / spin_samples : 0.0;
 
     const auto &st = result.statistics;
-    write_histogram(
-      h5, "histograms/normal_velocity", st.normal_velocity, "m/s", "the normal impact velocity");
-    write_histogram(h5, "histograms/angle", st.angle, "deg", "the incidence angle");
-    write_histogram(h5,
-                    "histograms/normal_velocity_angle_below_10",
-                    st.normal_velocity_angle_below_10,
-                    "m/s",
-                    "the normal velocity of impacts at angles below 10 deg (per cent of all impacts)");
-    write_histogram(h5,
-                    "histograms/normal_velocity_angle_above_60",
-                    st.normal_velocity_angle_above_60,
-                    "m/s",
-                    "the normal velocity of impacts at angles above 60 deg (per cent of all impacts)");
-    h5.write_matrix("coverage/map",
-                    st.coverage_map,
-                    st.map_ny,
-                    st.map_nx,
-                    "1",
-                    "covered share of each tile of the sample (rows along y, columns along x)");
-    h5.write("coverage/tile_size",
-             std::vector<double>{st.map_dx, st.map_dy},
-             "m",
-             "tile edges along x and y");
-    h5.write("coverage/rate", std::vector<double>{st.coverage_rate}, "1", "covered share of the sample area");
+    write_impact_statistics(h5, st);
     const auto &c = result.counts;
     h5.write("events/counts",
              std::vector<std::int64_t>{static_cast<std::int64_t>(c.pair),

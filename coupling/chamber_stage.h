@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "common/hdf5_file.h"
 #include "common/parameters.h"
 #include "dynamics/chamber_parameters.h"
 #include "dynamics/simulation.h"
@@ -41,6 +42,16 @@ namespace usp::coupling
   /// Runs the chamber and writes ctx.folder/impacts.h5, summary.json and
   /// the plots (if p.make_plots). The seed is ctx.seed.
   ChamberStageResult run_chamber_stage(const dynamics::ChamberParameters &p, usp::RunContext &ctx);
+
+  /// Writes one histogram (NAME/lower_edge in UNIT, NAME/percent) of WHAT.
+  void write_histogram(usp::H5Writer &h5,
+                       const std::string &name,
+                       const dynamics::Histogram &hist,
+                       const std::string &unit,
+                       const std::string &what);
+  /// Writes the study's histograms and the coverage map of ST in the
+  /// layout of impacts.h5 (histograms/..., coverage/...).
+  void write_impact_statistics(usp::H5Writer &h5, const dynamics::ImpactStatistics &st);
 
   usp::Subcommand chamber_subcommand();
 } // namespace usp::coupling

@@ -180,16 +180,6 @@ namespace usp::measure
       return m;
     }
 
-    void write_histogram(H5Writer &h5,
-                         const std::string &name,
-                         const dynamics::Histogram &hist,
-                         const std::string &unit,
-                         const std::string &what)
-    {
-      h5.write(name + "/lower_edge", hist.lower_edge, unit, "lower bin edges of the histogram of " + what);
-      h5.write(name + "/percent", hist.percent, "%", "share of the sample impacts in each bin, " + what);
-    }
-
     // impacts.h5 in the chamber's layout (so `usp pipeline`, `usp report`,
     // and compare read it), for impacts measured through the estimator.
     void write_impacts(H5Writer &h5,
@@ -232,37 +222,6 @@ namespace usp::measure
       for (int k = 0; k < 11; ++k)
         h5.write(group + "/" + names[k][0], c[k], names[k][1], std::string(names[k][2]) + " (" + what + ")");
       h5.write(group + "/shot", shot, "1", "id of the ball (track id) (" + what + ")");
-    }
-
-    void write_statistics(H5Writer &h5, const dynamics::ImpactStatistics &st)
-    {
-      write_histogram(
-        h5, "histograms/normal_velocity", st.normal_velocity, "m/s", "the normal impact velocity");
-      write_histogram(h5, "histograms/angle", st.angle, "deg", "the incidence angle");
-      write_histogram(h5,
-                      "histograms/normal_velocity_angle_below_10",
-                      st.normal_velocity_angle_below_10,
-                      "m/s",
-                      "the normal velocity of impacts at angles below 10 deg (per cent of all impacts)");
-      write_histogram(h5,
-                      "histograms/normal_velocity_angle_above_60",
-                      st.normal_velocity_angle_above_60,
-                      "m/s",
-                      "the normal velocity of impacts at angles above 60 deg (per cent of all impacts)");
-      h5.write_matrix("coverage/map",
-                      st.coverage_map,
-                      st.map_ny,
-                      st.map_nx,
-                      "1",
-                      "covered share of each tile of the sample (rows along y, columns along x)");
-      h5.write("coverage/tile_size",
-               std::vector<double>{st.map_dx, st.map_dy},
-               "m",
-               "tile edges along x and y");
-      h5.write("coverage/rate",
-               std::vector<double>{st.coverage_rate},
-               "1",
-               "covered share of the sample area");
     }
 
     void add_statistics(JsonObject &j, const dynamics::ImpactStatistics &st, bool with_coverage)
@@ -436,14 +395,15 @@ namespace usp::measure
       H5Writer h5(folder.path("impacts.h5"));
       write_provenance(h5, ctx.provenance);
       write_impacts(h5, "impacts", measured, "measured by the virtual camera and the estimator");
-      write_statistics(h5, st);
+      coupling::write_impact_statistics(h5, st);
       write_impacts(h5, "true_impacts", truth, "true, from the simulation");
-      write_histogram(h5,
-                      "true_histograms/normal_velocity",
-                      st_true.normal_velocity,
-                      "m/s",
-                      "the true normal impact velocity");
-      write_histogram(h5, "true_histograms/angle", st_true.angle, "deg", "the true incidence angle");
+      coupling::write_histogram(h5,
+                                "true_histograms/normal_velocity",
+                                st_true.normal_velocity,
+                                "m/s",
+                                "the true normal impact velocity");
+      coupling::write_histogram(
+        h5, "true_histograms/angle", st_true.angle, "deg", "the true incidence angle");
       constexpr int n_col = 12;
       std::vector<double> col[n_col];
       for (const Row &row : rows)
@@ -581,7 +541,7 @@ namespace usp::measure
                "m/s",
                "upward velocity just after the impact (NaN: no frame pair after it)");
       h5.write("impacts/csv_line", line, "1", "CSV line of the last frame before the impact");
-      write_statistics(h5, st);
+      coupling::write_impact_statistics(h5, st);
       h5.set_attribute("mode", std::string("tracks"));
       h5.set_attribute("estimator", std::string(to_string(m.estimator.estimator)));
       h5.set_attribute("cameras", static_cast<std::int64_t>(three_d ? 2 : 1));
