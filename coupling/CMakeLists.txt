@@ -1,6 +1,6 @@
 # usp_coupling: the stages' glue (parameters, outputs) and the pipeline.
-add_library(usp_coupling chamber_stage.cc pipeline.cc sample_maps.cc)
-target_link_libraries(usp_coupling PUBLIC usp_dynamics usp_impact_fe usp_prm usp_common)
+add_library(usp_coupling chamber_stage.cc pipeline.cc sample_maps.cc oblique_impacts.cc)
+target_link_libraries(usp_coupling PUBLIC usp_dynamics usp_impact_fe usp_impact_3d usp_prm usp_common)
 target_include_directories(usp_coupling PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(usp_coupling PRIVATE USP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 usp_deal_ii_target(usp_coupling)

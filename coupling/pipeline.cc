@@ -19,6 +19,8 @@
 #include "common/json.h"
 #include "common/run_folder.h"
 #include "coupling/chamber_stage.h"
+#include "coupling/node_store.h"
+#include "coupling/oblique_impacts.h"
 #include "coupling/sample_maps.h"
 #include "dynamics/restitution.h"
 #include "impact_fe/impact_model.h"
@@ -126,6 +128,7 @@ namespace usp::coupling
       double map_cell_size             = 5e-3;
       int minimum_impacts_per_cell     = 30;
       double target_coverage           = 0.98;
+      ObliqueParameters oblique;
     };
 
     void declare(dealii::ParameterHandler &prm)
@@ -242,6 +245,7 @@ namespace usp::coupling
         "Coverage whose peening time is mapped (Avrami law, so 1 is never reached), fraction in "
         "[0.01, 0.9999].");
       prm.leave_subsection();
+      declare_oblique_parameters(prm);
       prm.leave_subsection();
       prm.enter_subsection("Chamber");
       declare_chamber_parameters(prm);
@@ -280,6 +284,7 @@ namespace usp::coupling
       a.pipeline.minimum_impacts_per_cell = prm.get_integer("Minimum impacts per cell");
       a.pipeline.target_coverage          = prm.get_double("Target coverage");
       prm.leave_subsection();
+      a.pipeline.oblique = parse_oblique_parameters(prm);
       prm.leave_subsection();
       if (a.pipeline.maximum_nodes < a.pipeline.initial_nodes)
         throw InputError(
@@ -527,14 +532,10 @@ namespace usp::coupling
 
       static bool load(const std::string &path, const std::string &key, std::vector<double> &data)
       {
-        if (!file_exists(path))
+        if (!load_node_record(path, key, data))
           return false;
         try
           {
-            H5Reader r(path);
-            if (r.attribute("impact_parameters") != key)
-              return false;
-            data = r.read("record");
             unpack(data); // validates
             return true;
           }
@@ -546,25 +547,13 @@ namespace usp::coupling
 
       static void save(const std::string &path, const std::string &key, const std::vector<double> &data)
       {
-        H5Writer w(path);
-        w.set_attribute("impact_parameters", key);
-        w.write("record", data, "SI (see coupling/pipeline.cc pack())", "packed impact result of one node");
-        w.close();
+        save_node_record(
+          path, key, data, "SI (see coupling/pipeline.cc pack())", "packed impact result of one node");
       }
     };
 
     // -------------------------------------------------------------------
     // The average and its sampling error.
-
-    double quantile(std::vector<double> v, double q)
-    {
-      if (v.empty())
-        return 0;
-      std::sort(v.begin(), v.end());
-      const double x      = q * (v.size() - 1);
-      const std::size_t i = static_cast<std::size_t>(std::floor(x));
-      return i + 1 < v.size() ? v[i] + (x - i) * (v[i + 1] - v[i]) : v.back();
-    }
 
     // The sample impacts of an impacts.h5 written by `usp chamber`.
     ImpactRecord read_impact_record(const std::string &path)
@@ -1110,12 +1099,50 @@ namespace usp::coupling
           ppeeq.push_back(r.peeq_centre);
         }
       const std::vector<double> weights   = node_weights(node_v, velocities);
-      const std::vector<double> avg_rr    = combine_profiles(weights, prr),
-                                avg_zz    = combine_profiles(weights, pzz),
-                                avg_print = combine_profiles(weights, pavg),
+      std::vector<double> avg_rr          = combine_profiles(weights, prr),
+                          avg_print       = combine_profiles(weights, pavg);
+      const std::vector<double> avg_zz    = combine_profiles(weights, pzz),
                                 avg_peeq  = combine_profiles(weights, ppeeq);
-      const std::vector<double> &avg_sel  = pp.print_average_profile ? avg_print : avg_rr;
-      const ProfileMetrics m_avg          = profile_metrics(depth, avg_sel);
+      std::vector<double> &avg_sel        = pp.print_average_profile ? avg_print : avg_rr;
+      const ProfileMetrics m_axisymmetric = profile_metrics(depth, avg_sel);
+
+      // 3a. Oblique impacts: beyond the threshold angle, the 3D model's
+      // change against its normal impact is added (oblique_impacts.h).
+      const ObliqueCorrection oblique =
+        compute_oblique_correction(pp.oblique,
+                                   ip,
+                                   record,
+                                   pp.print_average_profile,
+                                   scale(),
+                                   fingerprint(ip) + " oblique " +
+                                     std::to_string(pp.oblique.friction_coefficient) + ' ' +
+                                     std::to_string(pp.oblique.cells_per_contact_radius) + ' ' +
+                                     std::to_string(pp.oblique.finite_element_degree) + ' ' +
+                                     std::to_string(pp.oblique.transition_layers),
+                                   folder.path("nodes_3d"),
+                                   ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/nodes_3d",
+                                   [&folder](const std::string &l) { folder.log(l); });
+      for (std::size_t j = 0; j < avg_sel.size(); ++j)
+        avg_sel[j] += oblique.averaged_change[j];
+      const double oblique_error = oblique.below_threshold_error;
+      {
+        std::snprintf(
+          line,
+          sizeof(line),
+          "pipeline: %zu impacts axisymmetric, %zu in 3D (incidence above %.1f deg, %s): %d 3D runs "
+          "(%d reused), change of the averaged profile %.2f %%, estimated error of the impacts "
+          "left axisymmetric %.2f %%",
+          oblique.impacts_axisymmetric,
+          oblique.impacts_three_d,
+          pp.oblique.threshold_angle_deg,
+          pp.oblique.three_d ? "Oblique impacts/Model = criterion" : "3D off",
+          oblique.runs_computed,
+          oblique.runs_reused,
+          100 * oblique.change_relative,
+          100 * oblique_error);
+        folder.log(line);
+      }
+      const ProfileMetrics m_avg = profile_metrics(depth, avg_sel);
       std::vector<double> coupled_rr;
       ProfileMetrics m_coupled;
       double coupled_mean_v = 0;
@@ -1140,7 +1167,9 @@ namespace usp::coupling
             {
               for (auto &v : resampled)
                 v = velocities[pick(rng)];
-              const auto profile = combine_profiles(node_weights(node_v, resampled), psel);
+              auto profile = combine_profiles(node_weights(node_v, resampled), psel);
+              for (std::size_t j = 0; j < profile.size(); ++j)
+                profile[j] += oblique.averaged_change[j]; // the 3D part is not resampled
               for (std::size_t j = 0; j < depth.size(); ++j)
                 samples[j].push_back(profile[j]);
               peaks.push_back(profile_metrics(depth, profile).peak_stress_Pa);
@@ -1166,6 +1195,10 @@ namespace usp::coupling
           NodeTable table{node_v, psel, {}, depth};
           for (const auto &r : node_r)
             table.print_diameter.push_back(r.print_diameter_m);
+          if (oblique.impacts_three_d > 0)
+            table.add_change = [&](std::size_t i, double w, std::vector<double> &profile) {
+              oblique.add_change(record.normal_velocity[i], record.angle_deg[i], w, profile);
+            };
           const double duration = all.chamber.end_time - all.chamber.warm_up_time;
           maps                  = compute_sample_maps(record,
                                      all.chamber.length,
@@ -1222,7 +1255,7 @@ namespace usp::coupling
         }
       const double estimated_error = interpolation_error + sampling_error +
                                      (std::isnan(discretisation_error) ? 0.0 : discretisation_error) +
-                                     (std::isnan(inertia_error) ? 0.0 : inertia_error);
+                                     (std::isnan(inertia_error) ? 0.0 : inertia_error) + oblique_error;
       auto relative_difference = [](double a, double b) { return b != 0 ? (a - b) / std::abs(b) : 0.0; };
 
       // 5. Records.
@@ -1239,6 +1272,10 @@ namespace usp::coupling
                    velocities,
                    "m/s",
                    "normal impact velocity of every sample impact");
+          h5.write("impacts/angle",
+                   record.angle_deg,
+                   "deg",
+                   "incidence angle of every sample impact (0 = normal)");
           h5.write("nodes/velocity", node_v, "m/s", "velocity nodes of the impact model, increasing");
           h5.write("nodes/weight",
                    weights,
@@ -1411,6 +1448,48 @@ namespace usp::coupling
               h5.write("maps/too_few_impacts", too_few, "1", "1 where the cell holds fewer than the minimum");
               h5.set_attribute("target_coverage", maps.target_coverage);
             }
+          h5.set_attribute("oblique_model", pp.oblique.three_d ? "criterion" : "axisymmetric");
+          h5.set_attribute("oblique_threshold_angle_deg", pp.oblique.threshold_angle_deg);
+          h5.set_attribute("impacts_axisymmetric", static_cast<double>(oblique.impacts_axisymmetric));
+          h5.set_attribute("impacts_three_d", static_cast<double>(oblique.impacts_three_d));
+          h5.write("axisymmetric_average/" + profile_set,
+                   combine_profiles(weights, psel),
+                   "Pa",
+                   "averaged/" + profile_set + " before the 3D change of the oblique impacts");
+          if (!oblique.velocity_nodes_m_s.empty())
+            {
+              std::vector<double> flat_d, flat_n;
+              for (const auto &d : oblique.node_change)
+                flat_d.insert(flat_d.end(), d.begin(), d.end());
+              for (const auto &d : oblique.node_normal)
+                flat_n.insert(flat_n.end(), d.begin(), d.end());
+              h5.write("oblique/velocity_nodes",
+                       oblique.velocity_nodes_m_s,
+                       "m/s",
+                       "normal-velocity nodes of the 3D grid");
+              h5.write("oblique/angle_nodes",
+                       oblique.angle_nodes_deg,
+                       "deg",
+                       "incidence-angle nodes of the 3D grid");
+              h5.write_matrix("oblique/change",
+                              flat_d,
+                              oblique.node_change.size(),
+                              depth.size(),
+                              "Pa",
+                              "D = sigma_3(V_n/cos theta, theta) - sigma_3(V_n, 0) per node (row iv * "
+                              "n_angles + it) and depth");
+              h5.write_matrix("oblique/normal_3d",
+                              flat_n,
+                              oblique.node_normal.size(),
+                              depth.size(),
+                              "Pa",
+                              "sigma_3(V_n, 0), the 3D normal impact per velocity node");
+              h5.write("oblique/averaged_change",
+                       oblique.averaged_change,
+                       "Pa",
+                       "(1/N) sum over the impacts beyond the threshold of D, added to averaged/" +
+                         profile_set);
+            }
           h5.set_attribute("mean_normal_velocity_m_s", mean_v);
           h5.set_attribute("rms_normal_velocity_m_s", rms_v);
           h5.close();
@@ -1447,6 +1526,16 @@ namespace usp::coupling
             .add("discretisation_relative_error", discretisation_error)
             .add("target_model", target_choice)
             .add("target_inertia_relative_error", inertia_error)
+            .add("oblique_model", pp.oblique.three_d ? "criterion" : "axisymmetric")
+            .add("oblique_threshold_angle_deg", pp.oblique.threshold_angle_deg)
+            .add("impacts_axisymmetric", static_cast<long long>(oblique.impacts_axisymmetric))
+            .add("impacts_three_d", static_cast<long long>(oblique.impacts_three_d))
+            .add("three_d_runs", oblique.runs_computed)
+            .add("three_d_runs_reused", oblique.runs_reused)
+            .add("three_d_wall_time_s", oblique.three_d_wall_s)
+            .add("oblique_change_relative", oblique.change_relative)
+            .add("oblique_relative_error", oblique_error)
+            .add("axisymmetric_peak_residual_stress_Pa", m_axisymmetric.peak_stress_Pa)
             .add("estimated_relative_error", estimated_error)
             .add("wall_time_s", wall)
             .add("mpi_ranks", static_cast<long long>(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)))
@@ -1523,10 +1612,17 @@ namespace usp::coupling
              << " (criterion: " << pp.refinement_criterion << "; bound without the h^2 prediction "
              << interpolation_bound << ")"
              << ", sampling (2 sigma bootstrap) " << sampling_error << ", discretisation "
-             << discretisation_error << ", quasi-static target " << inertia_error << "; total "
-             << estimated_error << " against a tolerance of " << pp.tolerance
+             << discretisation_error << ", quasi-static target " << inertia_error
+             << ", oblique impacts left axisymmetric " << oblique_error << "; total " << estimated_error
+             << " against a tolerance of " << pp.tolerance
              << (tolerance_met ? "" : " (node budget exhausted: tolerance not met)") << ".\n\n"
              << "Target: " << target_choice << "; impact mesh: " << resolution_choice << ".\n\n"
+             << "Models: " << oblique.impacts_axisymmetric << " impacts axisymmetric (normal velocity), "
+             << oblique.impacts_three_d << " with the 3D change (incidence above "
+             << pp.oblique.threshold_angle_deg << " deg"
+             << (pp.oblique.three_d ? "" : "; Pipeline/Oblique impacts/Model = axisymmetric: 3D off") << "), "
+             << oblique.runs_computed << " 3D runs (" << oblique.three_d_wall_s << " s); averaged peak "
+             << m_axisymmetric.peak_stress_Pa / 1e6 << " MPa before the 3D change.\n\n"
              << "Cost: " << runs_computed << " impact model runs (" << runs_reused << " reused), "
              << node_v.size() << " velocity nodes, " << wall << " s wall time.\n";
           if (pp.two_way)

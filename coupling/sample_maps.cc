@@ -101,9 +101,12 @@ namespace usp::coupling
         m.mean_velocity_error[c] = std::sqrt(var / n);
         m.mean_angle[c]          = angle;
         m.profiles[c]            = combine_profiles(node_weights(nodes.velocity, v), nodes.sigma);
-        const auto metrics       = profile_metrics(nodes.depth, m.profiles[c]);
-        m.peak_stress[c]         = metrics.peak_stress_Pa;
-        m.compressive_depth[c]   = metrics.compressive_depth_m;
+        if (nodes.add_change)
+          for (const auto i : ids)
+            nodes.add_change(i, 1 / n, m.profiles[c]); // not in the bootstrap below
+        const auto metrics     = profile_metrics(nodes.depth, m.profiles[c]);
+        m.peak_stress[c]       = metrics.peak_stress_Pa;
+        m.compressive_depth[c] = metrics.compressive_depth_m;
         if (bootstrap_samples > 1 && ids.size() > 1)
           {
             std::uniform_int_distribution<std::size_t> pick(0, v.size() - 1);

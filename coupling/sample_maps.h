@@ -28,6 +28,7 @@
 // correlated stream of impacts (a shot hitting the same spot) makes the
 // painted coverage the smaller.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,9 @@ namespace usp::coupling
     std::vector<std::vector<double>> sigma; // residual profile per node, Pa
     std::vector<double> print_diameter;     // m
     std::vector<double> depth;              // m
+    /// Optional: adds WEIGHT x (impact I's change of profile beyond the
+    /// node interpolation, e.g. the 3D change of an oblique impact) to PROFILE.
+    std::function<void(std::size_t i, double weight, std::vector<double> &profile)> add_change;
   };
 
   struct SampleMaps

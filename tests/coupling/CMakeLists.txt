@@ -59,3 +59,10 @@ add_test(NAME pipeline.inertia_switch
     -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/inertia_switch
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_inertia_switch.cmake)
 set_tests_properties(pipeline.inertia_switch PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
+
+# Oblique impacts through the 3D model: counts, the recomputed average, restart.
+add_test(NAME pipeline.oblique
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DCHECKER=$<TARGET_FILE:check_pipeline_average> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/oblique
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_oblique.cmake)
+set_tests_properties(pipeline.oblique PROPERTIES LABELS pipeline TIMEOUT 1200)
