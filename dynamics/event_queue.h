@@ -101,14 +101,18 @@ namespace usp::dynamics
   };
 
   /// The simulation's calendar: exactly one pending event per particle
-  /// (its earliest prediction, +inf if none) in a tournament tree, a complete
-  /// binary tree over P >= n leaves (leaf P + i is particle i) whose inner
-  /// nodes hold the earliest event below them. Setting a particle's event
-  /// walks from its leaf to the root, log2 P levels reading sibling pairs
-  /// that share a cache line: no stale entries, no sweeping, memory O(N).
-  /// Ties are broken by particle index, a total order: the order of
-  /// simultaneous events does not depend on the tree's history (a restart
-  /// rebuilds the tree from the pending events alone).
+  /// (its earliest prediction, +inf if none). The event times are kept in
+  /// groups of 8 consecutive particles (one cache line); a tournament tree,
+  /// a complete binary tree over P >= n/8 leaves (leaf P + g is group g),
+  /// holds in each node the earliest event below it. Setting a particle's
+  /// event takes the minimum of its group (three rounds of pairwise
+  /// selection, no branch) and walks from the group's leaf towards the
+  /// root, stopping at the first node that does not change: no stale
+  /// entries, no sweeping, memory O(N), and a tree 8x smaller than one leaf
+  /// per particle (at N = 32000: 128 kB instead of 1 MB, so that it stays in
+  /// the cache). Ties are broken by particle index, a total order: the order
+  /// of simultaneous events does not depend on the tree's history (a
+  /// restart rebuilds the tree from the pending events alone).
   class ParticleCalendar
   {
   public:
@@ -160,32 +164,71 @@ namespace usp::dynamics
       double time;
       std::uint32_t who;
     };
-    static bool earlier(const Node &a, const Node &b)
+    struct alignas(64) Group
     {
-      return a.time < b.time || (a.time == b.time && a.who < b.who);
+      double time[8];
+    };
+    // The earliest of group g (ties: the lower index).
+    Node group_minimum(std::size_t g) const
+    {
+      const double *t = groups[g].time;
+      double m[4];
+      unsigned k[4];
+      for (unsigned a = 0; a < 4; ++a)
+        {
+          const bool right = t[2 * a + 1] < t[2 * a];
+          m[a]             = right ? t[2 * a + 1] : t[2 * a];
+          k[a]             = 2 * a + (right ? 1u : 0u);
+        }
+      for (unsigned a = 0; a < 2; ++a)
+        {
+          const bool right = m[2 * a + 1] < m[2 * a];
+          m[a]             = right ? m[2 * a + 1] : m[2 * a];
+          k[a]             = right ? k[2 * a + 1] : k[2 * a];
+        }
+      const bool right = m[1] < m[0];
+      return Node{right ? m[1] : m[0], static_cast<std::uint32_t>(8 * g + (right ? k[1] : k[0]))};
     }
     void rebuild()
     {
+      const std::size_t n_groups = (pending.size() + 7) / 8;
+      groups.assign(std::max<std::size_t>(n_groups, 1), Group{});
+      for (Group &g : groups)
+        std::fill(g.time, g.time + 8, never);
+      for (std::size_t i = 0; i < pending.size(); ++i)
+        groups[i / 8].time[i % 8] = pending[i].time;
       leaves = 1;
-      while (leaves < std::max<std::size_t>(pending.size(), 2))
+      while (leaves < std::max<std::size_t>(n_groups, 2))
         leaves *= 2;
       tree.assign(2 * leaves, Node{never, 0});
-      for (std::size_t k = 0; k < leaves; ++k)
-        tree[leaves + k] = Node{k < pending.size() ? pending[k].time : never, static_cast<std::uint32_t>(k)};
+      for (std::size_t g = 0; g < leaves; ++g)
+        tree[leaves + g] = g < groups.size() ? group_minimum(g) : Node{never, static_cast<std::uint32_t>(8 * g)};
       for (std::size_t k = leaves - 1; k >= 1; --k)
-        tree[k] = earlier(tree[2 * k + 1], tree[2 * k]) ? tree[2 * k + 1] : tree[2 * k];
+        tree[k] = tree[2 * k + 1].time < tree[2 * k].time ? tree[2 * k + 1] : tree[2 * k];
     }
     void update(std::uint32_t i)
     {
-      std::size_t k = leaves + i;
-      tree[k].time  = pending[i].time;
+      // Every winner of a left subtree has a smaller index than any of the
+      // right one, so the right child wins only if strictly earlier; the
+      // walk stops at the first node that does not change (the ones above
+      // then do not change either).
+      groups[i / 8].time[i % 8] = pending[i].time;
+      const Node leaf           = group_minimum(i / 8);
+      std::size_t k             = leaves + i / 8;
+      if (leaf.time == tree[k].time && leaf.who == tree[k].who)
+        return;
+      tree[k] = leaf;
       for (k >>= 1; k >= 1; k >>= 1)
         {
-          const Node &l = tree[2 * k], &r = tree[2 * k + 1];
-          tree[k] = earlier(r, l) ? r : l;
+          const std::size_t right = tree[2 * k + 1].time < tree[2 * k].time ? 1 : 0;
+          const Node winner       = tree[2 * k + right];
+          if (winner.time == tree[k].time && winner.who == tree[k].who)
+            break;
+          tree[k] = winner;
         }
     }
     std::vector<Event> pending;
+    std::vector<Group> groups;
     std::vector<Node> tree;
     std::size_t leaves = 1;
   };

@@ -232,29 +232,38 @@ namespace usp::dynamics
     grid.insert(i, box_cell(ci), {{ci[0], ci[1], ci[2]}});
     // The test of neighbours(), inlined on the centres filed with the cells.
     const double two_delta = 2.0 * shell, reach = diameter * (1.0 + 1e-9), reach2 = reach * reach;
+    std::uint32_t n_found = 0;
+    if (found.size() <= particles.size())
+      found.resize(particles.size() + 1);
     for_each_near_cell(grid, periodic, grid.coordinates(grid.cell_of(i)), [&](int qc, int code) {
       const double ox = ci[0] - image_shift[code][0], oy = ci[1] - image_shift[code][1],
                    oz                    = ci[2] - image_shift[code][2];
       const std::uint32_t *members       = grid.members(qc);
       const std::array<double, 3> *where = grid.points(qc);
       const std::uint32_t n_members      = grid.size(qc);
-      const double reach_axis            = reach + two_delta;
+      // Branch-free: every candidate is tested in full and written to the
+      // buffer, which only advances for the accepted ones (about 1 in 5;
+      // a cheap x, y pre-test with branches was slower).
       for (std::uint32_t m = 0; m < n_members; ++m)
         {
-          if (std::abs(where[m][0] - ox) > reach_axis || std::abs(where[m][1] - oy) > reach_axis)
-            continue; // the cheap test first
-          const double dx = std::max(0.0, std::abs(where[m][0] - ox) - two_delta);
-          const double dy = std::max(0.0, std::abs(where[m][1] - oy) - two_delta);
-          const double dz = std::max(0.0, std::abs(where[m][2] - oz) - two_delta);
-          if (dx * dx + dy * dy + dz * dz > reach2)
-            continue;
+          // max(0, t) as (t + |t|)/2, exact, and without the branch the
+          // compiler makes of std::max.
+          const double tx = std::abs(where[m][0] - ox) - two_delta;
+          const double ty = std::abs(where[m][1] - oy) - two_delta;
+          const double tz = std::abs(where[m][2] - oz) - two_delta;
+          const double dx = 0.5 * (tx + std::abs(tx)), dy = 0.5 * (ty + std::abs(ty)),
+                       dz = 0.5 * (tz + std::abs(tz));
           const std::uint32_t j = members[m];
-          if (j == i)
-            continue;
-          add_neighbour(i, j | (static_cast<std::uint32_t>(code) << image_bits));
-          add_neighbour(j, i | (static_cast<std::uint32_t>(26 - code) << image_bits));
+          found[n_found]        = j | (static_cast<std::uint32_t>(code) << image_bits);
+          n_found += static_cast<std::uint32_t>((dx * dx + dy * dy + dz * dz <= reach2) & (j != i));
         }
     });
+    for (std::uint32_t m = 0; m < n_found; ++m)
+      {
+        const std::uint32_t j = found[m] & ((1u << image_bits) - 1);
+        add_neighbour(i, found[m]);
+        add_neighbour(j, i | ((26 - (found[m] >> image_bits)) << image_bits));
+      }
   }
 
   int Simulation::box_cell(const Eigen::Vector3d &r) const
@@ -393,13 +402,26 @@ namespace usp::dynamics
     // calendar is rebuilt from the current state, which finds the same
     // events. Deterministic: triggered by the event count.
     events_at_reorder = count.events();
-    if (particles.size() < 4096)
+    if (particles.size() < 4096) // not worth it below (also with lists: measured at N = 1372)
       return;
+    // The cells in Morton (Z) order: cells close in space are close in the
+    // order along all three axes, not only along x.
+    auto morton = [this](std::uint32_t p) {
+      const auto c       = grid.coordinates(grid.cell_of(p));
+      std::uint64_t code = 0;
+      for (int bit = 0; bit < 21; ++bit)
+        for (int k = 0; k < 3; ++k)
+          code |= static_cast<std::uint64_t>((c[k] >> bit) & 1) << (3 * bit + k);
+      return code;
+    };
+    std::vector<std::uint64_t> key(particles.size());
+    for (std::uint32_t i = 0; i < key.size(); ++i)
+      key[i] = morton(i);
     std::vector<std::uint32_t> order(particles.size());
     for (std::uint32_t i = 0; i < order.size(); ++i)
       order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [this](std::uint32_t a, std::uint32_t b) {
-      return grid.cell_of(a) < grid.cell_of(b);
+    std::stable_sort(order.begin(), order.end(), [&key](std::uint32_t a, std::uint32_t b) {
+      return key[a] < key[b];
     });
     std::vector<Particle> sorted(particles.size());
     std::vector<std::uint32_t> ids(particles.size()), cells(particles.size());
@@ -605,6 +627,14 @@ namespace usp::dynamics
       const double D2               = diameter * diameter;
       const std::uint32_t *list     = nb.data() + static_cast<std::size_t>(i) * nb_capacity;
       const std::uint32_t n_members = nb_size[i];
+#if defined(__GNUC__)
+      // All the neighbours' cache lines requested at once: at large N they
+      // miss the caches, and the misses then overlap instead of waiting
+      // one by one behind the loop's branches.
+      if (use_lists)
+        for (std::uint32_t m = 0; m < n_members; ++m)
+          __builtin_prefetch(&particles[list[m] & ((1u << image_bits) - 1)]);
+#endif
       // Gravity (along z only) as a compile-time switch: the gas loop
       // skips its terms.
       auto scan = [&](auto falling) {
@@ -629,13 +659,14 @@ namespace usp::dynamics
               rz = q.r[2] + q.v[2] * sj + sh[2] - r[2];
               uz = q.v[2] - v[2];
             }
-          const double b = rx * ux + ry * uy + rz * uz;
-          if (b >= 0.0)
-            return; // receding pairs never collide
+          const double b      = rx * ux + ry * uy + rz * uz;
           const double excess = rx * rx + ry * ry + rz * rz - D2;
-          // s >= excess / (2 |b|): a pair that cannot beat the best event
-          // so far is dropped before the square root and the division.
-          if (excess > -2.0 * b * best.time)
+          // Receding pairs never collide (b >= 0); s >= excess / (2 |b|): a
+          // pair that cannot beat the best event so far is dropped before
+          // the square root and the division. Both values are computed
+          // before either test (the pruning test, well predicted, rejects
+          // most candidates first).
+          if (!((b < 0.0) & !(excess > -2.0 * b * best.time)))
             return;
           double s = 0.0; // overlapping by round-off and approaching: collide now
           if (excess > 0.0)
@@ -814,11 +845,19 @@ namespace usp::dynamics
     advance(a);
     advance(b);
     Particle &pa = particles[a], &pb = particles[b];
-    Eigen::Vector3d n = pb.r - pa.r;
+    // The nearest image: both shot lie within a box length of [0, L), so
+    // d - L round(d / L) is d - L, d or d + L (as tests, without the libm
+    // call of std::round; the same values).
+    Eigen::Vector3d d = pb.r - pa.r;
     for (int k = 0; k < 3; ++k)
       if (periodic[k])
-        n[k] -= box[k] * std::round(n[k] / box[k]);
-    n.normalize();
+        {
+          if (d[k] / box[k] >= 0.5)
+            d[k] -= box[k];
+          else if (d[k] / box[k] <= -0.5)
+            d[k] += box[k];
+        }
+    const Eigen::Vector3d n = d.normalized();
     const Eigen::Vector3d g_rel = pa.v - pb.v;
     const double u              = g_rel.dot(n);
     const double inertia        = 0.4 * mass * radius * radius;
@@ -848,6 +887,25 @@ namespace usp::dynamics
             const Eigen::Vector3d dw = -n.cross(J) / (0.4 * mass * radius);
             spin[a] += dw;
             spin[b] += dw;
+          }
+        else if (c == 1.0 && (elastic || prm.tangential_restitution == 1.0))
+          {
+            // Elastic: dv = lambda d with lambda = (g.d)/|d|^2, the
+            // unnormalised line of centres d (the same rule). The form with
+            // the unit vector n = d/|d| has a systematic rounding bias: at
+            // contact |d|^2 takes only a few values next to D^2, and their
+            // correctly rounded square roots are not spread evenly about the
+            // exact ones (at D = 1 they all fall below), so n comes out a
+            // little long and every collision gains m u^2 (|n|^2 - 1), on
+            // average 7e-17 m u^2 at D = 1 and 3.5e-17 at D = 1 mm (4e6
+            // random contacts against long double). Here the energy error
+            // is m u^2 (rounding of lambda - rounding of |d|^2), with a mean
+            // below 3e-18 m u^2. That bias was the linear drift of the
+            // 1e8-event run (docs/theory_chamber.md section 4).
+            const double lambda = g_rel.dot(d) / d.squaredNorm();
+            const Eigen::Vector3d dv = lambda * d;
+            pa.v -= dv;
+            pb.v += dv;
           }
         else
           {

@@ -27,6 +27,9 @@
 //   shot-shot (equal masses, n from a to b, u = (v_a - v_b).n > 0,
 //   g_t = (v_a - v_b) - u n):
 //       v_a -= (1 + C(u))/2 u n + (1 - mu)/2 g_t,   v_b += the same;
+//   elastic (C = 1, mu = 1) in the equivalent form without the unit
+//   vector, d = r_b - r_a: v_a -= (g.d / |d|^2) d (no rounding bias in
+//   the energy, docs/theory_chamber.md section 4);
 //   fixed surface with normal n, plate velocity w (0 except the sonotrode),
 //   u = -(v - w).n > 0:
 //       (v - w).n <- C(u) u,   tangential part of v <- mu (tangential part).
@@ -239,7 +242,7 @@ namespace usp::dynamics
     bool outside_box(double tol) const;
 
   private:
-    struct Particle
+    struct alignas(64) Particle // one cache line
     {
       Eigen::Vector3d r, v; // at time t
       double t;
@@ -291,6 +294,7 @@ namespace usp::dynamics
     std::vector<Eigen::Vector3d> centre;
     std::size_t nb_capacity = 16;
     std::vector<std::uint32_t> nb, nb_size;
+    std::vector<std::uint32_t> found; // rebuild_neighbours' buffer
     std::array<Eigen::Vector3d, 27> image_shift;
     CellList grid; // of the centres
     ParticleCalendar queue;

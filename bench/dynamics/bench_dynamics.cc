@@ -1,7 +1,7 @@
 // bench_dynamics: the speed of the event-driven dynamics (docs/theory_chamber.md).
 //
 //   bench_dynamics [--quick] [--no-fluid] [--no-chamber] [--system N_SIDE PACKING] [--shell DELTA_OVER_D]
-//   [--cell EDGE_OVER_D] [--long EVENTS]
+//   [--cell EDGE_OVER_D] [--long EVENTS] [--collisions TIMED] [--runs 1-3]
 //
 // 1. Elastic hard-sphere fluid, periodic box, N = 4 n^3 (fcc start, Maxwell
 //    velocities, 10 collisions per sphere of equilibration, then 2e6 pair
@@ -10,6 +10,7 @@
 //    that its peak RSS is its own. Medians of 3 runs.
 //    --system: that one system only; --shell: the neighbour shell half-width
 //    in diameters (< 0: cell crossings; default automatic).
+//    --collisions: timed collisions per run; --runs: 1 to 3 runs (profiling).
 //    --long EVENTS: one run of EVENTS events (default N = 1372 at packing
 //    0.4, or --system's), energy drift, largest overlap and momentum at
 //    every tenth (the "1e8 events without drift or overlap growth").
@@ -52,6 +53,8 @@ namespace
 
   double shell_fraction = 0; // --shell: neighbour shell half-width / D (0: automatic)
   double cell_fraction  = 0; // --cell: cell edge / D (0: automatic)
+  std::uint64_t timed   = 0; // --collisions: timed collisions per run (0: 2e6, --quick 2e5)
+  int repeats           = 3; // --runs: runs per system (median)
 
   FluidResult fluid_run(int n_side, double eta, std::uint64_t seed, std::uint64_t timed_collisions)
   {
@@ -272,6 +275,10 @@ int main(int argc, char **argv)
         cell_fraction = std::atof(argv[++i]);
       else if (!std::strcmp(argv[i], "--shell") && i + 1 < argc)
         shell_fraction = std::atof(argv[++i]);
+      else if (!std::strcmp(argv[i], "--collisions") && i + 1 < argc)
+        timed = static_cast<std::uint64_t>(std::atof(argv[++i]));
+      else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc)
+        repeats = std::max(1, std::min(3, std::atoi(argv[++i])));
       else if (!std::strcmp(argv[i], "--quick"))
         quick = true;
       else if (!std::strcmp(argv[i], "--no-fluid"))
@@ -281,7 +288,7 @@ int main(int argc, char **argv)
       else
         {
           std::printf("usage: bench_dynamics [--quick] [--no-fluid] [--no-chamber] [--system N_SIDE PACKING] "
-                      "[--shell DELTA_OVER_D] [--cell EDGE_OVER_D] [--long EVENTS]\n");
+                      "[--shell DELTA_OVER_D] [--cell EDGE_OVER_D] [--long EVENTS] [--collisions TIMED] [--runs 1-3]\n");
           return 2;
         }
     }
@@ -314,8 +321,9 @@ int main(int argc, char **argv)
         for (double eta : etas)
           {
             FluidResult r[3];
+            const std::uint64_t collisions = timed > 0 ? timed : quick ? 200000 : 2000000;
             for (int k = 0; k < 3; ++k)
-              r[k] = in_child([&] { return fluid_run(n_side, eta, 1 + k, quick ? 200000 : 2000000); });
+              r[k] = k < repeats ? in_child([&] { return fluid_run(n_side, eta, 1 + k, collisions); }) : r[0];
             std::printf("%8d %6.2f %14.0f %14.0f %14.0f %14.0f %10.1f %10.2f\n",
                         4 * n_side * n_side * n_side,
                         eta,

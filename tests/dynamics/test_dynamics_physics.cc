@@ -285,6 +285,33 @@ TEST(LongRun, TenMillionEventsWithoutDriftOrOverlap)
   EXPECT_TRUE(sim.calendar_consistent());
 }
 
+// The elastic collision rule must not have a rounding bias: with the unit
+// normal n = d/|d| the energy grew by about 7e-17 u^2 per collision at D = 1
+// (a diameter that is a power of two is the worst case), 3e-13 relative
+// after 3e6 events here, linear in the event count. With the unnormalised
+// form the rest is a random walk, measured 3e-15 here (bench_dynamics
+// --long: 7e-15 after 1e7 events against 1.05e-12 before).
+TEST(ElasticGas, NoEnergyDriftAtUnitDiameter)
+{
+  const std::size_t n = 4 * 7 * 7 * 7;
+  auto p              = gas_parameters(n, 0.4, 1.0);
+  p.shot_diameter     = 1.0;
+  p.shot_density      = 6.0 / M_PI; // unit mass
+  p.length = p.width = p.height = std::cbrt(n * M_PI / 6 / 0.4);
+  p.shot_count                  = 0;
+  Simulation sim(p);
+  sim.set_state(fcc(7, p.length), maxwellian(n, 1));
+  const double e0 = sim.kinetic_energy();
+  while (sim.counts().events() < 3000000)
+    ASSERT_TRUE(sim.step(1e300));
+  const double drift = (sim.kinetic_energy() - e0) / e0;
+  std::printf("[ measured ] D = 1: relative energy drift %.3e after %llu collisions\n",
+              drift,
+              static_cast<unsigned long long>(sim.counts().pair));
+  EXPECT_LT(std::abs(drift), 3e-14);
+  EXPECT_LT(sim.max_overlap(), 1e-12);
+}
+
 // 2. Free cooling at e = 0.9: T(t) = T0 / (1 + t/t0)^2 with
 // t0 = 6 / ((1 - e^2) omega_E(T0)) (energy loss (1 - e^2) kT per collision).
 TEST(FreeCooling, HaffsLaw)
