@@ -22,7 +22,7 @@ namespace usp::coupling
     prm.enter_subsection("Oblique impacts");
     prm.declare_entry(
       "Model",
-      "axisymmetric",
+      "criterion",
       Patterns::Selection("axisymmetric|criterion"),
       "axisymmetric: every impact is modelled by the axisymmetric model at its normal velocity. "
       "criterion: the impacts with an incidence angle above 'Threshold angle' take the 3D model's "
@@ -30,10 +30,12 @@ namespace usp::coupling
       "sigma_3(V_n, 0), interpolated on a grid of 3D runs; the run says how many impacts took which "
       "model (docs/theory_pipeline.md).");
     prm.declare_entry("Threshold angle",
-                      "45",
+                      "13",
                       Patterns::Double(0, 80),
-                      "Incidence angle (deg, 0 = normal) above which an impact is modelled in 3D "
-                      "(docs/theory_impact_3d.md derives it). In [0, 80].");
+                      "Incidence angle (deg, 0 = normal) above which an impact is modelled in 3D. The "
+                      "default is the criterion measured for a 3 mm steel shot on Al 2024-T351 with "
+                      "friction 0.2 at a 5 % tolerance (docs/theory_impact_3d.md section 5; "
+                      "bench_angle_criterion measures it for other cases). In [0, 80].");
     prm.declare_entry("Friction coefficient",
                       "0.2",
                       Patterns::Double(0, 2),
@@ -196,9 +198,10 @@ namespace usp::coupling
         {
           const Run &run         = runs[j];
           const std::string name = node_file(run.vn, run.theta, key);
-          if ((!restart_dir.empty() && load_node_record(restart_dir + "/" + name, key, packed[j]) &&
-               packed[j].size() == np + 2) ||
-              load_node_record(node_dir + "/" + name, key, packed[j]) && packed[j].size() == np + 2)
+          const auto reusable    = [&](const std::string &path) {
+            return load_node_record(path, key, packed[j]) && packed[j].size() == np + 2;
+          };
+          if ((!restart_dir.empty() && reusable(restart_dir + "/" + name)) || reusable(node_dir + "/" + name))
             {
               ++reused;
               continue;

@@ -37,8 +37,8 @@ namespace usp::coupling
 {
   struct ObliqueParameters
   {
-    bool three_d                 = false; // "Model = criterion"
-    double threshold_angle_deg   = 45;
+    bool three_d                 = true;  // "Model = criterion"
+    double threshold_angle_deg   = 13;
     double friction_coefficient  = 0.2;
     int velocity_nodes           = 2;
     int angle_nodes              = 2;

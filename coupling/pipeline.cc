@@ -341,7 +341,9 @@ namespace usp::coupling
         << p.fine_zone_radius << ' ' << p.fine_zone_depth << ' ' << p.cells_per_contact_radius << ' '
         << p.grading_ratio << ' ' << p.refinement_level << ' ' << p.fe_degree << ' '
         << p.steps_per_contact_time << ' ' << p.newton_tolerance << ' ' << p.profile_depth_m << ' '
-        << p.profile_points << ' ' << p.dynamic_target;
+        << p.profile_points << ' ' << p.dynamic_target << ' ' << p.adaptive_steps << ' '
+        << p.adaptive_edge_cells << ' ' << p.adaptive_force_change << ' ' << p.adaptive_min_steps << ' '
+        << p.adaptive_max_steps;
       return s.str();
     }
 
@@ -1192,7 +1194,7 @@ namespace usp::coupling
       const bool with_maps = pp.map_cell_size > 0;
       if (with_maps)
         {
-          NodeTable table{node_v, psel, {}, depth};
+          NodeTable table{node_v, psel, {}, depth, {}};
           for (const auto &r : node_r)
             table.print_diameter.push_back(r.print_diameter_m);
           if (oblique.impacts_three_d > 0)

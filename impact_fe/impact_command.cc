@@ -178,6 +178,11 @@ end
         .add("target_youngs_modulus_Pa", p.target.youngs_modulus_Pa)
         .add("target_poisson_ratio", p.target.poisson_ratio)
         .add("target_yield_stress_Pa", p.target.initial_yield_stress());
+      if (!p.rigid)
+        j.add("shot_youngs_modulus_Pa", p.shot_youngs_modulus_Pa).add("shot_poisson_ratio", p.shot_poisson_ratio);
+      if (p.adaptive_steps)
+        j.add("adaptive_edge_cells_per_step", p.adaptive_edge_cells)
+          .add("adaptive_force_change_per_step", p.adaptive_force_change);
       for (const auto &s : scalars)
         if (sweep)
           j.add(s.name, column(rs, s.member));

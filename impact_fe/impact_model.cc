@@ -40,8 +40,11 @@
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q1.h>
+#include <deal.II/dofs/dof_tools.h>
 #include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/manifold_lib.h>
 #include <deal.II/grid/tria.h>
+#include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/solver_control.h>
@@ -138,10 +141,44 @@ namespace usp::impact_fe
     std::vector<SurfaceNode> surface;
     std::vector<char> active;
 
+    // Elastic shot ('Shot/Rigid = false'; docs/theory_impact.md, section 1):
+    // the shot's half-disc in the same triangulation, its pole at z =
+    // shot_offset in the reference configuration (apart from the target so
+    // that no vertex is shared), locally refined towards the pole. Each
+    // target surface node i is paired with the point of the shot's surface
+    // at the same r: gap g_i = h_i + sum_k w_ik u_z(s_k) - u_z(t_i), h_i the
+    // sphere's height above the plane at r_i, w_ik the Q2 weights of the
+    // shot face there.
+    struct ShotPoint
+    {
+      std::array<types::global_dof_index, 3> dofs;
+      std::array<double, 3> w;
+      double h;
+    };
+    const bool elastic_shot;
+    Tensor4 shot_tangent;
+    double shot_offset = 0, shot_fe_mass = 0;
+    std::vector<char> shot_cell;          // by active cell index
+    std::vector<ShotPoint> shot_points;   // parallel to surface
+    AffineConstraints<double> hanging;    // hanging nodes of the refined shot
+    Vector<double> shot_mass_vector;      // int rho N_j 2 pi r dA on the shot's u_z dofs
+    types::global_dof_index gauge_dof = 0; // the shot's u_z nearest its centre
+    double gap(std::size_t i, double delta) const;
+    bool is_shot_point(std::size_t k) const
+    {
+      return elastic_shot && shot_cell[k / quadrature.size()];
+    }
+    void make_shot_mesh();
+    void setup_shot();
+    void make_contact_constraints(AffineConstraints<double> &c,
+                                  bool inhomogeneous,
+                                  double cm_correction) const;
+    bool solve_two_bodies(double delta, double dt, bool contact, int &iterations);
+
     std::vector<PlasticState> history, trial;
     std::vector<Tensor2> stress_history, stress_trial;
     std::vector<double> qp_weight; // 2 pi r JxW
-    double time_assembly = 0, time_solve = 0, target_kinetic_energy = 0;
+    double time_assembly = 0, time_solve = 0, target_kinetic_energy = 0, max_shot_vm = 0;
     int factorizations = 0;
     // Linear solves. The tangent is symmetric unless the back stress has
     // dynamic recovery (its tangent is then formed by differences): a
@@ -157,7 +194,7 @@ namespace usp::impact_fe
     // relative to the right-hand side: an inexact Newton step whose error
     // is far below the Newton tolerance's share (measured: the iteration
     // counts are those of exact solves)
-    static constexpr double cg_relative_tolerance = 1e-4;
+    const double cg_relative_tolerance;
     int cg_iterations = 0, reused_solves = 0;
     // Dynamic target (Newmark, beta = 1/4, gamma = 1/2: the trapezoidal
     // rule, unconditionally stable and without numerical damping):
@@ -206,11 +243,22 @@ namespace usp::impact_fe
       , fe(FE_Q<2>(p_.fe_degree), 2)
       , dof_handler(triangulation)
       , quadrature(p_.fe_degree + 1)
+      , elastic_shot(!p_.rigid)
+      , cg_relative_tolerance(1e-4)
   {
     if (!log)
       log = [](const std::string &) {};
     symmetric_tangent =
       !(p_.target.law == HardeningLaw::armstrong_frederick && p_.target.dynamic_recovery > 0);
+    if (elastic_shot)
+      {
+        TargetMaterial steel;
+        steel.youngs_modulus_Pa = p_.shot_youngs_modulus_Pa;
+        steel.poisson_ratio     = p_.shot_poisson_ratio;
+        steel.law               = HardeningLaw::linear;
+        steel.yield_stress_Pa   = 1e15; // never reached: the shot is elastic
+        shot_tangent            = J2Plasticity(steel).elastic_tangent();
+      }
   }
 
   void AxisymmetricImpact::make_mesh()
@@ -227,20 +275,199 @@ namespace usp::impact_fe
     const std::vector<double> hr = graded_spacing(nr * h, nr, target_radius, p.grading_ratio);
     std::vector<double> hz       = graded_spacing(nz * h, nz, target_depth, p.grading_ratio);
     std::reverse(hz.begin(), hz.end()); // from the bottom up
-    GridGenerator::subdivided_hyper_rectangle(
-      triangulation, {hr, hz}, Point<2>(0, -target_depth), Point<2>(target_radius, 0), true);
+    if (elastic_shot)
+      {
+        Triangulation<2> target;
+        GridGenerator::subdivided_hyper_rectangle(
+          target, {hr, hz}, Point<2>(0, -target_depth), Point<2>(target_radius, 0), false);
+        shot_offset = R;
+        Triangulation<2> shot;
+        GridGenerator::half_hyper_ball(shot, Point<2>(0, shot_offset + R), R);
+        for (const auto &cell : shot.active_cell_iterators())
+          cell->set_material_id(1);
+        GridGenerator::merge_triangulations(target, shot, triangulation);
+        make_shot_mesh();
+      }
+    else
+      GridGenerator::subdivided_hyper_rectangle(
+        triangulation, {hr, hz}, Point<2>(0, -target_depth), Point<2>(target_radius, 0), true);
     // colorize: 0 axis (r = 0), 1 far side, 2 bottom, 3 top surface
     if (p.refinement_level > 0)
       triangulation.refine_global(p.refinement_level);
+  }
+
+  void AxisymmetricImpact::make_shot_mesh()
+  {
+    // Boundary ids after the merge (it drops them): the target's as the
+    // colorized rectangle (0 axis, 1 far side, 2 bottom, 3 top), the shot's
+    // axis 4 and its sphere 5 (spherical manifold 1).
+    const double tol = 1e-9 * R;
+    for (const auto &cell : triangulation.active_cell_iterators())
+      for (const unsigned int f : cell->face_indices())
+        if (cell->face(f)->at_boundary())
+          {
+            const Point<2> c = cell->face(f)->center();
+            types::boundary_id id;
+            if (cell->material_id() == 1)
+              id = c[0] < tol ? 4 : 5;
+            else
+              id = c[0] < tol ? 0 : std::abs(c[0] - target_radius) < tol ? 1 : std::abs(c[1]) < tol ? 3 : 2;
+            cell->face(f)->set_boundary_id(id);
+            if (id == 5)
+              cell->face(f)->set_manifold_id(1);
+          }
+    triangulation.set_manifold(1, SphericalManifold<2>(Point<2>(0, shot_offset + R)));
+    // Refinement towards the pole: cells of the target's size h within the
+    // fine zone radius of the pole, growing linearly with the distance
+    // beyond (about the target's grading).
+    const double h = a_est / p.cells_per_contact_radius, r_fine = p.fine_zone_radius * a_est;
+    const Point<2> pole(0, shot_offset);
+    for (int pass = 0; pass < 30; ++pass)
+      {
+        bool any = false;
+        for (const auto &cell : triangulation.active_cell_iterators())
+          if (cell->material_id() == 1)
+            {
+              const double d       = std::max(0.0, cell->center().distance(pole) - 0.5 * cell->diameter());
+              const double allowed = 1.5 * h + 0.5 * std::max(0.0, d - r_fine);
+              if (cell->diameter() > allowed)
+                {
+                  cell->set_refine_flag();
+                  any = true;
+                }
+            }
+        if (!any)
+          break;
+        triangulation.execute_coarsening_and_refinement();
+      }
+  }
+
+  void AxisymmetricImpact::setup_shot()
+  {
+    // Hanging nodes, the shot's axis (u_r = 0), the gauge, the mass vector
+    // and the pairing of the target's surface nodes with the shot's faces.
+    DoFTools::make_hanging_node_constraints(dof_handler, hanging);
+    hanging.close();
+    VectorTools::interpolate_boundary_values(dof_handler,
+                                             4,
+                                             Functions::ZeroFunction<2>(2),
+                                             dirichlet,
+                                             ComponentMask(std::vector<bool>{true, false}));
+    shot_cell.assign(triangulation.n_active_cells(), 0);
+    for (const auto &cell : triangulation.active_cell_iterators())
+      shot_cell[cell->active_cell_index()] = cell->material_id() == 1;
+
+    std::vector<Point<2>> support(dof_handler.n_dofs());
+    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, support);
+    const Point<2> centre(0, shot_offset + R);
+    double best = std::numeric_limits<double>::max();
+    shot_mass_vector.reinit(dof_handler.n_dofs());
+    FEValues<2> fv(fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    const unsigned int n = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->material_id() == 1)
+        {
+          fv.reinit(cell);
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < n; ++i)
+            if (fe.system_to_component_index(i).first == 1)
+              {
+                for (unsigned int q = 0; q < quadrature.size(); ++q)
+                  shot_mass_vector(dofs[i]) += p.density_kg_m3 * fv.shape_value(i, q) * 2 * M_PI *
+                                               fv.quadrature_point(q)[0] * fv.JxW(q);
+                if (support[dofs[i]].distance(centre) < best)
+                  {
+                    best      = support[dofs[i]].distance(centre);
+                    gauge_dof = dofs[i];
+                  }
+              }
+        }
+    shot_fe_mass = 0;
+    for (double m : shot_mass_vector)
+      shot_fe_mass += m;
+
+    shot_points.assign(surface.size(), ShotPoint{});
+    std::vector<char> found(surface.size(), 0);
+    std::vector<types::global_dof_index> face_dofs(fe.n_dofs_per_face());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->material_id() == 1)
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == 5 &&
+              cell->face(f)->center()[1] < shot_offset + R)
+            {
+              const Point<2> v0 = cell->face(f)->vertex(0), v1 = cell->face(f)->vertex(1);
+              cell->face(f)->get_dof_indices(face_dofs);
+              // the three u_z dofs of the face, at parameters 0, 1/2, 1 along it
+              std::array<types::global_dof_index, 3> zd{{0, 0, 0}};
+              for (unsigned int k = 0; k < face_dofs.size(); ++k)
+                if (fe.face_system_to_component_index(k).first == 1)
+                  {
+                    const Point<2> &x = support[face_dofs[k]];
+                    const int slot    = x.distance(v0) < 1e-9 * R ? 0 : x.distance(v1) < 1e-9 * R ? 2 : 1;
+                    zd[slot]          = face_dofs[k];
+                  }
+              const double r0 = std::min(v0[0], v1[0]), r1 = std::max(v0[0], v1[0]);
+              for (std::size_t i = 0; i < surface.size(); ++i)
+                if (!found[i] && surface[i].r >= r0 - 1e-12 * R && surface[i].r <= r1 + 1e-12 * R)
+                  {
+                    const double t = (surface[i].r - v0[0]) / (v1[0] - v0[0]);
+                    shot_points[i] = ShotPoint{
+                      zd,
+                      {{2 * (t - 0.5) * (t - 1), -4 * t * (t - 1), 2 * t * (t - 0.5)}},
+                      R - std::sqrt(std::max(R * R - surface[i].r * surface[i].r, 0.0))};
+                    found[i] = 1;
+                  }
+            }
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      AssertThrow(found[i], ExcMessage("impact: a target surface node has no shot face above it"));
+  }
+
+  double AxisymmetricImpact::gap(std::size_t i, double delta) const
+  {
+    if (!elastic_shot)
+      return gap_target(surface[i].r, delta) - solution(surface[i].dof);
+    const ShotPoint &s = shot_points[i];
+    double g           = s.h - solution(surface[i].dof);
+    for (int k = 0; k < 3; ++k)
+      g += s.w[k] * solution(s.dofs[k]);
+    return g;
+  }
+
+  void AxisymmetricImpact::make_contact_constraints(AffineConstraints<double> &c,
+                                                    bool inhomogeneous,
+                                                    double cm_correction) const
+  {
+    // The increment's constraints: fixed supports, the gauge (which moves
+    // the shot's centre of mass to -delta), the active pairs (closing their
+    // gaps), the hanging nodes.
+    c.clear();
+    for (const auto &d : dirichlet)
+      c.add_line(d.first);
+    c.add_line(gauge_dof);
+    if (inhomogeneous)
+      c.set_inhomogeneity(gauge_dof, cm_correction);
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      if (active[i])
+        {
+          const types::global_dof_index t = surface[i].dof;
+          c.add_line(t);
+          for (int k = 0; k < 3; ++k)
+            if (std::abs(shot_points[i].w[k]) > 1e-14)
+              c.add_entry(t, shot_points[i].dofs[k], shot_points[i].w[k]);
+          if (inhomogeneous)
+            c.set_inhomogeneity(t, gap(i, 0));
+        }
+    c.merge(hanging, AffineConstraints<double>::left_object_wins);
+    c.close();
   }
 
   void AxisymmetricImpact::setup_system()
   {
     dof_handler.distribute_dofs(fe);
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
-    DoFTools::make_sparsity_pattern(dof_handler, dsp);
-    sparsity.copy_from(dsp);
-    system_matrix.reinit(sparsity);
+    if (!elastic_shot)
+      DoFTools::make_sparsity_pattern(dof_handler, dsp);
     solution.reinit(dof_handler.n_dofs());
     f_int.reinit(dof_handler.n_dofs());
 
@@ -263,6 +490,19 @@ namespace usp::impact_fe
       return a.r < b.r;
     });
     active.assign(surface.size(), 0);
+    if (elastic_shot)
+      {
+        // The pattern holds the couplings of every possible active pair
+        // (condensed in place at each Newton step).
+        setup_shot();
+        std::fill(active.begin(), active.end(), 1);
+        AffineConstraints<double> all;
+        make_contact_constraints(all, false, 0);
+        std::fill(active.begin(), active.end(), 0);
+        DoFTools::make_sparsity_pattern(dof_handler, dsp, all, true);
+      }
+    sparsity.copy_from(dsp);
+    system_matrix.reinit(sparsity);
 
     const std::size_t nq = triangulation.n_active_cells() * quadrature.size();
     history.assign(nq, PlasticState());
@@ -333,8 +573,18 @@ namespace usp::impact_fe
             eps[1][1] = e[1];
             eps[2][2] = e[2];
             eps[0][1] = 0.5 * e[3];
-            const Tensor2 sigma =
-              material.project_to_yield_surface(eps, history[k], dt, trial[k], matrix ? &tangent : nullptr);
+            Tensor2 sigma;
+            if (elastic_shot && shot_cell[cell->active_cell_index()])
+              {
+                // the shot: linear elastic
+                sigma    = shot_tangent * eps;
+                trial[k] = history[k];
+                if (matrix)
+                  tangent = shot_tangent;
+              }
+            else
+              sigma =
+                material.project_to_yield_surface(eps, history[k], dt, trial[k], matrix ? &tangent : nullptr);
             stress_trial[k]          = sigma;
             const double sv[4]       = {sigma[0][0], sigma[1][1], sigma[2][2], sigma[0][1]};
             for (unsigned int i = 0; i < n; ++i)
@@ -385,8 +635,8 @@ namespace usp::impact_fe
     if (std::size_t(last + 2) >= surface.size())
       return surface[last].r;
     const double r0 = surface[last].r, r1 = surface[last + 1].r, r2 = surface[last + 2].r;
-    const double g1 = gap_target(r1, delta) - solution(surface[last + 1].dof);
-    const double g2 = gap_target(r2, delta) - solution(surface[last + 2].dof);
+    const double g1 = gap(last + 1, delta);
+    const double g2 = gap(last + 2, delta);
     if (!(g1 > 0 && g2 > g1))
       return 0.5 * (r0 + r1);
     const double k = std::pow(g1 / g2, 2.0 / 3.0);
@@ -435,6 +685,8 @@ namespace usp::impact_fe
                                              int &iterations,
                                              bool inertia)
   {
+    if (elastic_shot)
+      return solve_two_bodies(delta, dt, contact, iterations);
     Vector<double> du(dof_handler.n_dofs()), rhs(dof_handler.n_dofs());
     int changes_seen = 0, backtracks = 0, changed_before = -1;
     double residual_before = std::numeric_limits<double>::max();
@@ -528,6 +780,140 @@ namespace usp::impact_fe
     return false;
   }
 
+  bool AxisymmetricImpact::solve_two_bodies(double delta, double dt, bool contact, int &iterations)
+  {
+    // The target and the elastic shot together. Loads on the shot: the
+    // contact (through the pair constraints) and the d'Alembert body force
+    // -rho (F/m) e_z of its deceleration, so that the quasi-static shot is
+    // in equilibrium. F = -sum_active f_int(t_i) depends on u: the Jacobian
+    // K + b c^T (b = m_j / m, c^T du = dF) is a rank-one change of the
+    // symmetric K, solved by Sherman-Morrison on the Cholesky path. The
+    // shot's rigid mode: the gauge dof (the u_z nearest its centre) is an
+    // unknown fixed by the centre of mass, (1/m) int rho u_z dV = -delta;
+    // the increment is y0 + s y1, y0 with the gauge held, y1 the response
+    // to a unit gauge move, s from the centre-of-mass row (three solves
+    // with the same factor per Newton step).
+    Vector<double> du(dof_handler.n_dofs()), rhs(dof_handler.n_dofs()), g(dof_handler.n_dofs()),
+      residual_vector(dof_handler.n_dofs()), b(dof_handler.n_dofs()), c(dof_handler.n_dofs()),
+      z(dof_handler.n_dofs()), y1(dof_handler.n_dofs()), rhs1(dof_handler.n_dofs()),
+      unit_gauge(dof_handler.n_dofs());
+    int changes_seen = 0, backtracks = 0, changed_before = -1;
+    double residual_before = std::numeric_limits<double>::max();
+    AffineConstraints<double> inhomogeneous, homogeneous;
+    for (int it = 0; it < p.max_newton_iterations; ++it)
+      {
+        auto t0 = std::chrono::steady_clock::now();
+        try
+          {
+            assemble(dt, true);
+          }
+        catch (const SolverError &)
+          {
+            return false;
+          }
+        time_assembly += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        int changed      = 0;
+        double gap_error = 0;
+        for (std::size_t i = 0; i < surface.size(); ++i)
+          {
+            const double gi = gap(i, delta);
+            const double P  = -f_int(surface[i].dof);
+            char now        = contact && (active[i] ? (P > 0 || gi < -1e-9 * a_est) : gi < 0);
+            if (now != active[i] && changes_seen > 3 * int(surface.size()))
+              now = active[i];
+            if (now != active[i])
+              ++changed;
+            active[i] = now;
+            if (now)
+              gap_error = std::max(gap_error, std::abs(gi));
+          }
+        changes_seen += changed;
+        const double F = contact_force();
+        // residual f_int - f_ext with the body force on the shot
+        residual_vector = f_int;
+        residual_vector.add(F / shot_fe_mass, shot_mass_vector);
+        const double U        = (shot_mass_vector * solution) / shot_fe_mass;
+        const double cm_error = std::abs(U + delta);
+        make_contact_constraints(inhomogeneous, true, 0);
+        make_contact_constraints(homogeneous, false, 0);
+        double reference = force_scale;
+        for (std::size_t i = 0; i < surface.size(); ++i)
+          if (active[i])
+            reference += std::abs(f_int(surface[i].dof));
+        rhs = residual_vector;
+        homogeneous.condense(rhs); // the residual on the free unknowns
+        const double residual = rhs.l2_norm();
+        iterations            = it;
+        log(format("  step newton %.0f: residual %.3e of %.3e, %.0f active set changes",
+                   it,
+                   residual,
+                   reference,
+                   changed) +
+            format(", centre of mass error %.3e m", cm_error));
+        if (changed == 0 && residual < p.newton_tolerance * reference && gap_error < 1e-12 * a_est &&
+            cm_error < std::max(1e-12 * a_est, 1e-8 * std::abs(delta)))
+          return true;
+        if (it > 1 && changed == 0 && changed_before == 0 && residual > residual_before && backtracks < 5)
+          {
+            solution.add(-0.5, du);
+            du *= 0.5;
+            ++backtracks;
+            continue;
+          }
+        backtracks      = 0;
+        residual_before = residual;
+        changed_before  = changed;
+        if (!std::isfinite(residual))
+          return false;
+        // du = T du_free + g: g the inhomogeneities, T the constraints
+        g = 0;
+        for (const auto &line : inhomogeneous.get_lines())
+          g(line.index) = line.inhomogeneity;
+        // c = d F / d u = -sum of the active target rows of K
+        c = 0;
+        for (std::size_t i = 0; i < surface.size(); ++i)
+          if (active[i])
+            for (auto e = system_matrix.begin(surface[i].dof); e != system_matrix.end(surface[i].dof); ++e)
+              c(e->column()) -= e->value();
+        b = shot_mass_vector;
+        b /= shot_fe_mass;
+        system_matrix.vmult(rhs, g);
+        rhs.sadd(-1.0, -1.0, residual_vector); // -(r + K g + b c.g)
+        rhs.add(-(c * g), b);
+        // -(K e + b c.e), e the unit gauge move (with the hanging nodes
+        // that hang on the gauge dof)
+        unit_gauge            = 0;
+        unit_gauge(gauge_dof) = 1;
+        hanging.distribute(unit_gauge);
+        system_matrix.vmult(rhs1, unit_gauge);
+        rhs1 *= -1;
+        rhs1.add(-(c * unit_gauge), b);
+        homogeneous.condense(system_matrix, rhs);
+        homogeneous.condense(rhs1);
+        homogeneous.condense(b);
+        homogeneous.condense(c);
+        du = 0;
+        z  = 0;
+        y1 = 0;
+        t0 = std::chrono::steady_clock::now();
+        solve_linear(z, b, {});
+        solve_linear(du, rhs, {});
+        solve_linear(y1, rhs1, {});
+        time_solve += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double cz = 1 + c * z;
+        du.add(-(c * du) / cz, z);
+        y1.add(-(c * y1) / cz, z);
+        homogeneous.distribute(du);
+        homogeneous.distribute(y1);
+        du += g;
+        y1 += unit_gauge;
+        const double s = (-(U + delta) * shot_fe_mass - shot_mass_vector * du) / (shot_mass_vector * y1);
+        du.add(s, y1);
+        solution += du;
+      }
+    return false;
+  }
+
   void AxisymmetricImpact::solve_linear(Vector<double> &du,
                                         const Vector<double> &rhs,
                                         const std::map<types::global_dof_index, double> &fixed)
@@ -602,7 +988,10 @@ namespace usp::impact_fe
         const Tensor2 deps_p = trial[k].plastic_strain - history[k].plastic_strain;
         plastic_work += 0.5 * ((stress_history[k] + stress_trial[k]) * deps_p) * qp_weight[k];
         const Tensor2 s = deviator(stress_trial[k]);
-        max_vm          = std::max(max_vm, std::sqrt(1.5) * s.norm());
+        if (!is_shot_point(k)) // the target's stresses only
+          max_vm = std::max(max_vm, std::sqrt(1.5) * s.norm());
+        else
+          max_shot_vm = std::max(max_shot_vm, std::sqrt(1.5) * s.norm());
         max_peeq        = std::max(max_peeq, trial[k].equivalent_plastic_strain);
       }
     history        = trial;
@@ -613,10 +1002,19 @@ namespace usp::impact_fe
   {
     // 1/2 sigma : eps_e = 1/2 sigma : C^-1 sigma, from the stress alone.
     const double K = material.bulk_modulus(), G = material.shear_modulus();
+    const double Es = p.shot_youngs_modulus_Pa, nus = p.shot_poisson_ratio;
+    const double Ks = Es / (3 * (1 - 2 * nus)), Gs = Es / (2 * (1 + nus));
     double U = 0;
     for (std::size_t k = 0; k < history.size(); ++k)
       {
         const Tensor2 &s = stress_history[k];
+        if (is_shot_point(k))
+          {
+            const double pr = trace(s) / 3.0;
+            const Tensor2 d = deviator(s);
+            U += 0.5 * (pr * pr / Ks + (d * d) / (2 * Gs)) * qp_weight[k];
+            continue;
+          }
         const double pr  = trace(s) / 3.0;
         const Tensor2 d  = deviator(s);
         U += 0.5 * (pr * pr / K + (d * d) / (2 * G)) * qp_weight[k];
@@ -791,6 +1189,16 @@ namespace usp::impact_fe
     };
     const double dt_base = t_est / p.steps_per_contact_time;
     double t = 0, delta = 0, vel = v0, acc = 0, F = 0, dt = dt_base;
+    // Adaptive steps: the contact edge moves by at most eta_a cells and the
+    // force by at most eta_F of its scale per step. The first step from
+    // first contact: a = sqrt(R V dt) = eta_a h.
+    const double h_cell  = a_est / p.cells_per_contact_radius / std::pow(2.0, p.refinement_level);
+    const double F_scale = hertz_impact(p, v0).peak_force_N;
+    const double dt_min = t_est / p.adaptive_max_steps, dt_max = t_est / p.adaptive_min_steps;
+    double dt_adaptive  = std::clamp(std::pow(p.adaptive_edge_cells * h_cell, 2) / (R * v0), dt_min, dt_max);
+    double a_last       = 0;
+    if (p.adaptive_steps)
+      dt = dt_adaptive;
     double plastic_work = 0, max_vm = 0, max_peeq = 0, F_peak = 0, delta_max = 0, a_at_peak = 0;
     double vel_prev   = v0; // shot velocity at the last loaded state
     bool separated    = false;
@@ -807,7 +1215,9 @@ namespace usp::impact_fe
           throw SolverError("impact: no separation after " + std::to_string(p.max_steps) +
                             " time steps ('Time stepping/Maximum steps')");
         // Near separation the force drops steeply in time: smaller steps.
-        const double dt_goal   = (vel < 0 && F < 0.3 * F_peak) ? 0.25 * dt_base : dt_base;
+        const double dt_goal   = p.adaptive_steps                ? dt_adaptive
+                                 : (vel < 0 && F < 0.3 * F_peak) ? 0.25 * dt_base
+                                                                 : dt_base;
         dt                     = std::min(dt_goal, dt);
         const double delta_new = delta + vel * dt + 0.5 * acc * dt * dt;
         int its                = 0;
@@ -865,6 +1275,17 @@ namespace usp::impact_fe
             F_peak    = F_new;
             a_at_peak = a_now;
           }
+        if (p.adaptive_steps)
+          {
+            const double rate_a = std::abs(a_now - a_last) / dt, rate_F = std::abs(F_new - F) / dt;
+            double next = dt_max;
+            if (rate_a > 0)
+              next = std::min(next, p.adaptive_edge_cells * h_cell / rate_a);
+            if (rate_F > 0)
+              next = std::min(next, p.adaptive_force_change * std::max(F_peak, F_scale) / rate_F);
+            dt_adaptive = std::min(std::max(next, dt_min), 2 * dt);
+            a_last      = a_now;
+          }
         vel_prev     = vel;
         u_before     = u_saved;
         delta_before = delta;
@@ -874,7 +1295,7 @@ namespace usp::impact_fe
         acc   = acc_new;
         F     = F_new;
         // growth back towards the base step after a cut
-        dt = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
+        dt = p.adaptive_steps ? dt_adaptive : std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
         log(format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
             format("v = %.5g m/s, %.0f Newton iterations", vel, its));
         res.history_time_s.push_back(t);
@@ -954,6 +1375,7 @@ namespace usp::impact_fe
     res.elastic_energy_J     = elastic_energy();
     res.max_von_mises_Pa     = max_vm;
     res.max_peeq             = max_peeq;
+    res.max_shot_von_mises_Pa = max_shot_vm;
     res.print_depth_m        = -solution(surface.front().dof);
 
     extract_profiles(res, std::max(a_at_peak, 1e-12), vtu_file);
@@ -1038,6 +1460,9 @@ namespace usp::impact_fe
                                const std::string &vtu_file)
   {
     require(impact_velocity_m_s > 0, "Impact velocity", impact_velocity_m_s, "> 0 m/s");
+    if (!p.rigid && p.dynamic_target)
+      throw InputError("entry 'Time stepping/Target inertia' = true: implemented for the rigid shot only "
+                       "('Shot/Rigid' = true)");
     AxisymmetricImpact model(p, impact_velocity_m_s, std::move(log));
     return model.run(vtu_file);
   }

@@ -1,8 +1,9 @@
 #pragma once
 // One normal impact of a spherical shot on an elastoplastic half-space:
 // the finite element model of docs/theory_impact.md (axisymmetric, quasi-
-// static target, rigid sphere in frictionless unilateral contact, the
-// shot's motion integrated through loading and rebound).
+// static target, rigid sphere or meshed elastic shot in frictionless
+// unilateral contact, the shot's motion integrated through loading and
+// rebound, fixed or adaptive steps).
 #include <functional>
 #include <string>
 #include <vector>
@@ -34,6 +35,7 @@ namespace usp::impact_fe
     double estimated_contact_radius_m = 0; // the a priori estimate that sized the mesh
     int step_cuts                     = 0;
     double target_kinetic_energy_J    = 0; // dynamic target: at separation (waves), not in the residual state
+    double max_shot_von_mises_Pa      = 0; // elastic shot: largest von Mises stress in the shot (100Cr6 yields ~2 GPa)
     // The same three measures on the axis profile (sigma_rr_centre_Pa);
     // the peak on the axis converges slowly with the mesh (see
     // docs/theory_impact.md, section 5), hence the print average above.

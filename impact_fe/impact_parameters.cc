@@ -174,8 +174,10 @@ namespace usp::impact_fe
     prm.declare_entry("Rigid",
                       "true",
                       Bool(),
-                      "Rigid shot (true). false (an elastic, meshed shot) is not implemented yet and is "
-                      "rejected; the Hertz estimates use the combined modulus E* when it is.");
+                      "true: rigid shot (the default). false: the shot meshed as an elastic body "
+                      "(Young's modulus, Poisson ratio below) in frictionless contact with the target, its "
+                      "deformation quasi-static; the Hertz estimates then use the combined modulus E*. "
+                      "Costs 6-12x the rigid run's CPU time (docs/performance.md).");
     prm.declare_entry("Young's modulus",
                       "210e9",
                       Double(1e6, 2e12),
@@ -286,6 +288,33 @@ namespace usp::impact_fe
       "false: quasi-static target (the default). true: the target's inertia by Newmark's "
       "trapezoidal rule, the reference that checks the quasi-static assumption; elastic waves "
       "reflect from the far boundaries.");
+    prm.declare_entry("Adaptive",
+                      "false",
+                      Bool(),
+                      "false: fixed steps (contact time / 'Steps per contact time', a quarter of it near "
+                      "separation). true: each step is sized so that the contact edge crosses at most "
+                      "'Edge cells per step' cells and the contact force changes by at most 'Force change "
+                      "per step' of its peak (docs/theory_impact.md, section 1). Measured: fixed steps are "
+                      "more accurate at equal step counts (section 5), hence the default.");
+    prm.declare_entry("Edge cells per step",
+                      "0.5",
+                      Double(0.01, 100),
+                      "Adaptive steps: largest motion of the contact edge per step, in cells of the fine "
+                      "zone (-).");
+    prm.declare_entry("Force change per step",
+                      "0.1",
+                      Double(1e-4, 1.0),
+                      "Adaptive steps: largest change of the contact force per step, as a fraction of the "
+                      "peak force (so far, or Hertz's estimate at the start) (-).");
+    prm.declare_entry("Minimum steps per contact time",
+                      "10",
+                      Integer(2, 100000),
+                      "Adaptive steps: the step never exceeds the estimated contact time / this (-).");
+    prm.declare_entry("Maximum steps per contact time",
+                      "400",
+                      Integer(2, 1000000),
+                      "Adaptive steps: the step (before Newton cuts) is never below the estimated contact "
+                      "time / this (-).");
     prm.leave_subsection();
 
     prm.enter_subsection("Output");
@@ -320,9 +349,6 @@ namespace usp::impact_fe
     p.rigid                  = prm.get_bool("Rigid");
     p.shot_youngs_modulus_Pa = prm.get_double("Young's modulus");
     p.shot_poisson_ratio     = prm.get_double("Poisson ratio");
-    if (!p.rigid)
-      throw InputError("entry 'Shot/Rigid' = false: the elastic (meshed) shot is not implemented yet; "
-                       "use 'Rigid = true' (see docs/theory_impact.md, 'What is left')");
     prm.leave_subsection();
 
     prm.enter_subsection("Target material");
@@ -386,6 +412,19 @@ namespace usp::impact_fe
     p.max_step_cuts          = prm.get_integer("Maximum step cuts");
     p.max_steps              = prm.get_integer("Maximum steps");
     p.dynamic_target         = prm.get_bool("Target inertia");
+    p.adaptive_steps         = prm.get_bool("Adaptive");
+    p.adaptive_edge_cells    = prm.get_double("Edge cells per step");
+    p.adaptive_force_change  = prm.get_double("Force change per step");
+    p.adaptive_min_steps     = prm.get_integer("Minimum steps per contact time");
+    p.adaptive_max_steps     = prm.get_integer("Maximum steps per contact time");
+    require(p.adaptive_max_steps >= p.adaptive_min_steps,
+            "Time stepping/Maximum steps per contact time",
+            p.adaptive_max_steps,
+            ">= 'Minimum steps per contact time'");
+    if (p.dynamic_target && !p.rigid)
+      throw InputError("entry 'Time stepping/Target inertia' = true with 'Shot/Rigid' = false: the dynamic "
+                       "target is implemented for the rigid shot only (allowed: Target inertia = false with "
+                       "an elastic shot)");
     prm.leave_subsection();
 
     prm.enter_subsection("Output");

@@ -88,6 +88,14 @@ namespace usp::impact_fe
     int max_step_cuts          = 8;
     int max_steps              = 20000;
     bool dynamic_target = false; // Newmark inertia of the target (the reference for the quasi-static default)
+    // Adaptive steps (docs/theory_impact.md, section 1): the step is set so that the contact edge crosses at
+    // most adaptive_edge_cells cells and the contact force changes by at most adaptive_force_change of its
+    // peak per step, between t_c / adaptive_max_steps and t_c / adaptive_min_steps.
+    bool adaptive_steps          = false;
+    double adaptive_edge_cells   = 0.5;
+    double adaptive_force_change = 0.1;
+    int adaptive_min_steps       = 10;
+    int adaptive_max_steps       = 400;
 
     // Output
     double profile_depth_m = 1e-3;

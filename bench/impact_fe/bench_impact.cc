@@ -4,6 +4,8 @@
 //
 //   bench_impact                      the table (docs/performance.md)
 //   bench_impact one [ENTRY=VALUE...] one impact with the given entries, all results printed
+//   bench_impact steps [ENTRY=VALUE...] fixed against adaptive time steps (default mesh)
+//   bench_impact shot [ENTRY=VALUE...]  rigid against elastic shot on Al 2024, Ti-6Al-4V, Inconel 718
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -52,6 +54,7 @@ namespace
         r.kinetic_energy_in_J);
     h("max_von_mises_Pa", r.max_von_mises_Pa);
     h("max_peeq", r.max_peeq);
+    h("max_shot_von_mises_Pa", r.max_shot_von_mises_Pa);
     h("estimated_contact_radius_m", r.estimated_contact_radius_m);
     h("time_steps", r.time_steps);
     h("newton_iterations", r.newton_iterations);
@@ -72,6 +75,91 @@ int main(int argc, char **argv)
           const ImpactResult r =
             simulate_impact(p, p.impact_velocity_m_s, [](const std::string &l) { std::cerr << l << '\n'; });
           print(r);
+          return 0;
+        }
+      const std::vector<std::string> extra =
+        args.size() > 1 ? std::vector<std::string>(args.begin() + 1, args.end()) : std::vector<std::string>{};
+      const auto with = [&](std::vector<std::string> a) {
+        a.insert(a.end(), extra.begin(), extra.end());
+        return a;
+      };
+      const auto cpu_run = [](const ImpactParameters &p, double v, double &cpu_s) {
+        const std::clock_t start = std::clock();
+        ImpactResult r           = simulate_impact(p, v);
+        cpu_s                    = double(std::clock() - start) / CLOCKS_PER_SEC;
+        return r;
+      };
+      if (!args.empty() && args[0] == "steps")
+        {
+          // Fixed against adaptive steps on the default mesh (extra entries
+          // after "steps" apply to every run), errors against the finest
+          // fixed step.
+          struct StepCase
+          {
+            std::string label;
+            std::vector<std::string> sets;
+          };
+          std::vector<StepCase> cs;
+          for (int n : {12, 25, 50, 100, 200})
+            cs.push_back({"fixed " + std::to_string(n), {"Time stepping/Steps per contact time=" + std::to_string(n)}});
+          for (const auto &[ea, ef] : std::vector<std::pair<std::string, std::string>>{
+                 {"2", "0.4"}, {"1", "0.2"}, {"1", "0.1"}, {"0.5", "0.2"}, {"0.5", "0.1"}, {"0.25", "0.05"}})
+            cs.push_back({"adaptive " + ea + " cells, " + ef + " F",
+                          {"Time stepping/Adaptive=true",
+                           "Time stepping/Edge cells per step=" + ea,
+                           "Time stepping/Force change per step=" + ef}});
+          std::vector<ImpactResult> r(cs.size());
+          std::vector<double> c(cs.size());
+          for (std::size_t i = 0; i < cs.size(); ++i)
+            {
+              const ImpactParameters p = make(with(cs[i].sets));
+              r[i]                     = cpu_run(p, p.impact_velocity_m_s, c[i]);
+              std::fprintf(stderr, "%s: %.2f s cpu\n", cs[i].label.c_str(), c[i]);
+            }
+          const ImpactResult &f = r[4];
+          const auto e = [](double a, double b) { return 100 * (a - b) / std::abs(b); };
+          std::printf("| steps | time steps | Newton | cpu s | peak sigma_rr print avg MPa | err %% | compr. depth err %% "
+                      "| print diam err %% | restitution | err %% |\n|---|---|---|---|---|---|---|---|---|---|\n");
+          for (std::size_t i = 0; i < cs.size(); ++i)
+            std::printf("| %s | %d | %d | %.2f | %.2f | %+.2f | %+.2f | %+.2f | %.4f | %+.2f |\n",
+                        cs[i].label.c_str(),
+                        r[i].time_steps,
+                        r[i].newton_iterations,
+                        c[i],
+                        r[i].peak_residual_stress_Pa / 1e6,
+                        e(r[i].peak_residual_stress_Pa, f.peak_residual_stress_Pa),
+                        e(r[i].compressive_depth_m, f.compressive_depth_m),
+                        e(r[i].print_diameter_m, f.print_diameter_m),
+                        r[i].restitution,
+                        e(r[i].restitution, f.restitution));
+          return 0;
+        }
+      if (!args.empty() && args[0] == "shot")
+        {
+          // Rigid against elastic shot: three targets, the study's velocities.
+          std::printf("| target | V m/s | shot | peak sigma_rr print avg MPa | compr. depth um | print diam um | "
+                      "restitution | peak force N | steps | Newton | cpu s |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+          for (const std::string m : {"Al2024-T351", "Ti6Al4V", "Inconel718"})
+            for (double v : {2.0, 4.0, 6.0, 10.0})
+              for (const std::string rigid : {"true", "false"})
+                {
+                  const ImpactParameters p = make(with({"Target material/Material=" + m, "Shot/Rigid=" + rigid}));
+                  double c                 = 0;
+                  const ImpactResult r     = cpu_run(p, v, c);
+                  std::printf("| %s | %g | %s | %.1f | %.1f | %.1f | %.4f | %.1f | %d | %d | %.2f |\n",
+                              m.c_str(),
+                              v,
+                              rigid == "true" ? "rigid" : "elastic",
+                              r.peak_residual_stress_Pa / 1e6,
+                              r.compressive_depth_m * 1e6,
+                              r.print_diameter_m * 1e6,
+                              r.restitution,
+                              r.peak_force_N,
+                              r.time_steps,
+                              r.newton_iterations,
+                              c);
+                  std::fflush(stdout);
+                }
           return 0;
         }
       // Mesh levels (cells per estimated contact radius) at the default time

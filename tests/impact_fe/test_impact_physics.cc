@@ -314,3 +314,69 @@ TEST(ImpactOutput, VtuSeriesDuringImpact)
     }
   EXPECT_EQ(listed, expected);
 }
+
+TEST(ImpactValidation, HertzElasticLimitElasticShot)
+{
+  // Issue 4, test 1 for the meshed elastic shot: Hertz with the combined
+  // modulus 1/E* = (1 - nu_t^2)/E_t + (1 - nu_s^2)/E_s; the penetration is
+  // the approach of the shot's centre of mass. The peak force must also
+  // sit below the rigid shot's (E* is 11 % lower on Al 2024), else the
+  // shot's compliance is not in the model.
+  const ImpactParameters p = parameters(with(elastic, {"Shot/Rigid=false"}));
+  const ImpactResult r     = simulate_impact(p, 3.0);
+  expect_hertz(p, r, 0.02);
+  const HertzImpact rigid = hertz_impact(parameters(elastic), 3.0);
+  EXPECT_LT(r.peak_force_N, 0.95 * rigid.peak_force_N);
+}
+
+TEST(ImpactElasticShot, SofterThanTheRigidShotOnTitanium)
+{
+  // The issue's point: a rigid shot overstates the contact stiffness on
+  // titanium (E* 83 GPa with the elastic 100Cr6 shot against 129 GPa).
+  // Ti-6Al-4V at 2 m/s is elastic-plastic but near the elastic end: the
+  // elastic shot stores and returns part of the energy and spreads the
+  // load, so the restitution rises and the compressive peak falls
+  // (measured on the default mesh: 0.826 -> 0.923 and -499 -> -369 MPa;
+  // docs/theory_impact.md section 6). 6 cells/a here for time.
+  const std::vector<std::string> ti = {"Target material/Material=Ti6Al4V", "Mesh/Cells per contact radius=6"};
+  const ImpactResult rigid   = simulate_impact(parameters(ti), 2.0);
+  const ImpactResult elastic = simulate_impact(parameters(with(ti, {"Shot/Rigid=false"})), 2.0);
+  std::printf("Ti-6Al-4V, 2 m/s, rigid / elastic shot: restitution %.4f / %.4f, peak residual stress %.4g / %.4g "
+              "Pa, peak force %.4g / %.4g N\n",
+              rigid.restitution,
+              elastic.restitution,
+              rigid.peak_residual_stress_Pa,
+              elastic.peak_residual_stress_Pa,
+              rigid.peak_force_N,
+              elastic.peak_force_N);
+  EXPECT_GT(elastic.restitution, 1.05 * rigid.restitution);
+  EXPECT_LT(elastic.restitution, 1.0);
+  EXPECT_LT(std::abs(elastic.peak_residual_stress_Pa), 0.9 * std::abs(rigid.peak_residual_stress_Pa));
+  EXPECT_LT(elastic.peak_force_N, rigid.peak_force_N);
+  // the energy still balances with the shot's deformation in the model
+  const double balance =
+    elastic.kinetic_energy_in_J - elastic.kinetic_energy_out_J - elastic.plastic_work_J - elastic.elastic_energy_J;
+  EXPECT_LT(std::abs(balance) / elastic.kinetic_energy_in_J, 0.02);
+}
+
+TEST(ImpactTimeStepping, AdaptiveStepsConverge)
+{
+  // The adaptive controller (not the default: fixed steps are more accurate
+  // at equal step counts, docs/theory_impact.md section 5) must still give
+  // the impact: measured on 8 cells/a, 28 steps and -3.0 % on the peak
+  // against 200 fixed steps. Here on 6 cells/a against 100 fixed steps.
+  const ImpactResult fixed    = simulate_impact(parameters(with(coarse, {"Time stepping/Steps per contact time=100"})), 3.0);
+  const ImpactResult adaptive = simulate_impact(parameters(with(coarse, {"Time stepping/Adaptive=true"})), 3.0);
+  std::printf("adaptive / 100 fixed steps: %d / %d steps, peak residual stress %.5g / %.5g Pa (%+.2f %%), restitution "
+              "%.5f / %.5f\n",
+              adaptive.time_steps,
+              fixed.time_steps,
+              adaptive.peak_residual_stress_Pa,
+              fixed.peak_residual_stress_Pa,
+              100 * rel(adaptive.peak_residual_stress_Pa, fixed.peak_residual_stress_Pa),
+              adaptive.restitution,
+              fixed.restitution);
+  EXPECT_LT(adaptive.time_steps, 50);
+  EXPECT_LT(std::abs(rel(adaptive.peak_residual_stress_Pa, fixed.peak_residual_stress_Pa)), 0.05);
+  EXPECT_LT(std::abs(rel(adaptive.restitution, fixed.restitution)), 0.02);
+}

@@ -165,8 +165,13 @@ TEST(ImpactParameters, BadInputIsAnInputError)
   EXPECT_THROW(parameters({"Mesh/Target size=2"}), usp::InputError);
   // contact radius beyond small strain
   EXPECT_THROW(parameters({"Impact velocity=500"}), usp::InputError);
-  // the meshed elastic shot is not there yet: said, not ignored
-  EXPECT_THROW(parameters({"Shot/Rigid=false"}), usp::InputError);
+  // the elastic shot with the dynamic target is not implemented: said, not ignored
+  EXPECT_NO_THROW(parameters({"Shot/Rigid=false"}));
+  EXPECT_THROW(parameters({"Shot/Rigid=false", "Time stepping/Target inertia=true"}), usp::InputError);
+  // adaptive steps: the bounds must be ordered
+  EXPECT_THROW(parameters({"Time stepping/Minimum steps per contact time=50",
+                           "Time stepping/Maximum steps per contact time=20"}),
+               usp::InputError);
   try
     {
       parameters({"Impact velocity=-2"});
