@@ -3,7 +3,8 @@
 add_library(usp_impact_3d
   impact_3d.cc
   impact_3d_parameters.cc
-  impact_3d_command.cc)
+  impact_3d_command.cc
+  angle_criterion.cc)
 usp_deal_ii_target(usp_impact_3d)
 target_link_libraries(usp_impact_3d PUBLIC usp_impact_fe usp_common usp_prm)
 target_include_directories(usp_impact_3d PUBLIC ${CMAKE_SOURCE_DIR})

@@ -48,6 +48,7 @@
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/solver_gmres.h>
 #include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_solver.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 #include <deal.II/lac/trilinos_vector.h>
@@ -58,9 +59,13 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <map>
+
+#include <Amesos.h>
+#include <Epetra_LinearProblem.h>
 
 #include "common/errors.h"
 #include "impact_fe/j2_plasticity.h"
@@ -86,6 +91,53 @@ namespace usp::impact_fe::three_d
       types::global_dof_index dof[3];
       Point<dim> x;
       bool owned;
+    };
+
+    // A sparse LU factorisation (Amesos: MUMPS, distributed over the ranks)
+    // of a copy of the Newton matrix, applied as the preconditioner of GMRES
+    // on the current matrix: refactorised only when GMRES needs many
+    // iterations, the ordering and symbolic analysis done once (the
+    // sparsity pattern never changes).
+    class FactorPreconditioner
+    {
+    public:
+      void factorize(const TrilinosWrappers::SparseMatrix &A, const std::string &package)
+      {
+        if (!matrix)
+          matrix = std::make_unique<TrilinosWrappers::SparseMatrix>();
+        matrix->copy_from(A);
+        Epetra_CrsMatrix *m = const_cast<Epetra_CrsMatrix *>(&matrix->trilinos_matrix());
+        if (!solver || m != analysed)
+          {
+            problem = std::make_unique<Epetra_LinearProblem>();
+            problem->SetOperator(m);
+            Amesos factory;
+            solver.reset(factory.Create(package.c_str(), *problem));
+            AssertThrow(solver, ExcMessage("impact3d: the direct solver " + package + " is not available"));
+            AssertThrow(solver->SymbolicFactorization() == 0, ExcMessage("impact3d: symbolic factorisation failed"));
+            analysed = m;
+          }
+        AssertThrow(solver->NumericFactorization() == 0, ExcMessage("impact3d: numeric factorisation failed"));
+        ++factorizations;
+      }
+      bool ready() const
+      {
+        return solver != nullptr;
+      }
+      void vmult(TrilinosWrappers::MPI::Vector &dst, const TrilinosWrappers::MPI::Vector &src) const
+      {
+        problem->SetLHS(&dst.trilinos_vector());
+        problem->SetRHS(const_cast<Epetra_MultiVector *>(
+          static_cast<const Epetra_MultiVector *>(&src.trilinos_vector())));
+        AssertThrow(solver->Solve() == 0, ExcMessage("impact3d: the direct solve failed"));
+      }
+      int factorizations = 0;
+
+    private:
+      std::unique_ptr<TrilinosWrappers::SparseMatrix> matrix;
+      std::unique_ptr<Epetra_LinearProblem> problem;
+      std::unique_ptr<Amesos_BaseSolver> solver;
+      const Epetra_CrsMatrix *analysed = nullptr;
     };
 
     // Boundary ids of the colorized box.
@@ -118,7 +170,8 @@ namespace usp::impact_fe::three_d
     MappingQ1<dim> mapping;
     IndexSet owned, relevant;
     AffineConstraints<double> hanging;
-    std::map<types::global_dof_index, double> dirichlet; // owned, homogeneous
+    std::map<types::global_dof_index, double> dirichlet; // locally relevant, homogeneous
+    AffineConstraints<double> newton_constraints;        // hanging + Dirichlet + active contact, for du
     TrilinosWrappers::SparseMatrix system_matrix;
     VectorType u_owned, u, u_committed, f_int, flags_owned, flags;
     std::vector<std::vector<bool>> constant_modes;
@@ -134,7 +187,15 @@ namespace usp::impact_fe::three_d
     std::vector<PlasticState> history, trial;
     std::vector<Tensor2> stress_history, stress_trial;
     std::vector<double> qp_weight;
-    double time_assembly = 0, time_solve = 0;
+    // Cell tangents and internal forces of the last material update (owned
+    // cells, by active cell index): the matrix is assembled from them once the
+    // active set, and so the constraints, of the iteration are known.
+    std::vector<double> cell_tangent, cell_force;
+    double time_assembly = 0, time_solve = 0, time_matrix = 0, time_output = 0;
+    FactorPreconditioner factor;
+    int gmres_last = 0; // GMRES iterations of the last solve with the factor
+    static constexpr int refactor_above = 12;
+    double contact_half_width_at_peak = 0;
     int linear_iterations = 0;
     // Forces of the last converged equilibrium (the whole shot).
     double F_normal = 0, F_tangential = 0, friction_slip_work = 0;
@@ -144,6 +205,7 @@ namespace usp::impact_fe::three_d
     bool assemble(double dt);
     bool solve_equilibrium(double delta, double xc, double ds_shot, double dt, bool contact, int &iterations);
     double sphere_z(const Point<dim> &x, double delta, double xc) const;
+    double contact_half_width(double delta, double xc) const;
     void commit_step(double &plastic_work, double &max_peeq);
     void extract(Impact3DResult &res, const std::string &vtu_dir, const std::string &vtu_base);
   };
@@ -238,8 +300,10 @@ namespace usp::impact_fe::three_d
                                              Functions::ZeroFunction<dim>(dim),
                                              bv,
                                              ComponentMask(std::vector<bool>{false, true, false}));
+    // Kept for all locally relevant dofs: every rank must constrain a row the
+    // same way before its cells' contributions are sent to the row's owner.
     for (const auto &kv : bv)
-      if (owned.is_element(kv.first) && !hanging.is_constrained(kv.first))
+      if (relevant.is_element(kv.first) && !hanging.is_constrained(kv.first))
         dirichlet[kv.first] = 0;
 
     // Surface nodes that the shot may touch: the top face inside the fine
@@ -290,6 +354,9 @@ namespace usp::impact_fe::three_d
     stress_history.assign(nq, Tensor2());
     stress_trial = stress_history;
     qp_weight.assign(nq, 0.0);
+    const std::size_t nc = fe.n_dofs_per_cell();
+    cell_tangent.assign(triangulation.n_active_cells() * nc * nc, 0.0);
+    cell_force.assign(triangulation.n_active_cells() * nc, 0.0);
     // A force below which the residual is round-off (the axisymmetric model's).
     force_scale = 1e-6 * b.effective_modulus() * a_est * a_est;
     k_stick     = p.stick_stiffness * b.target.youngs_modulus_Pa * h / b.fe_degree;
@@ -303,7 +370,8 @@ namespace usp::impact_fe::three_d
 
   bool ObliqueImpact::assemble(double dt)
   {
-    // Internal forces f_int (hanging nodes condensed) and the tangent, at u.
+    // Internal forces f_int (hanging nodes condensed) at u; the cell tangents
+    // are kept for the assembly of the Newton matrix (assemble_matrix()).
     FEValues<dim> fe_values(mapping, fe, quadrature, update_gradients | update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell(), nq = quadrature.size();
     FullMatrix<double> cell_matrix(n, n);
@@ -316,9 +384,8 @@ namespace usp::impact_fe::three_d
     std::vector<std::array<double, 9>> H(n);
     double C[3][3][3][3];
     Tensor4 tangent;
-    bool failed   = false;
-    system_matrix = 0;
-    f_int         = 0;
+    bool failed = false;
+    f_int       = 0;
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
@@ -378,9 +445,11 @@ namespace usp::impact_fe::three_d
                     cell_matrix(i, j) += g[i][0] * H[j][o] + g[i][1] * H[j][o + 1] + g[i][2] * H[j][o + 2];
                 }
             }
-          hanging.distribute_local_to_global(cell_matrix, cell_f, dofs, system_matrix, f_int);
+          hanging.distribute_local_to_global(cell_f, dofs, f_int);
+          const std::size_t c = cell->active_cell_index();
+          std::copy(&cell_matrix(0, 0), &cell_matrix(0, 0) + n * n, cell_tangent.begin() + c * n * n);
+          std::copy(cell_f.begin(), cell_f.end(), cell_force.begin() + c * n);
         }
-    system_matrix.compress(VectorOperation::add);
     f_int.compress(VectorOperation::add);
     return Utilities::MPI::max(failed ? 1 : 0, comm) == 0;
   }
@@ -392,11 +461,13 @@ namespace usp::impact_fe::three_d
                                         bool contact,
                                         int &iterations)
   {
-    VectorType du(owned, comm), rhs(owned, comm), du_last(owned, comm);
+    VectorType du(owned, comm), rhs(owned, comm), du_last(owned, comm), residual_vector(owned, comm);
     long long changes_seen = 0, changed_before = -1;
     int backtracks         = 0;
     double residual_before = std::numeric_limits<double>::max();
     const double mu        = contact ? p.friction_coefficient : 0.0;
+    const unsigned int n   = fe.n_dofs_per_cell();
+    std::vector<std::array<double, 4>> K_friction(surface.size());
     std::fill(friction_state.begin(), friction_state.end(), 0);
     for (int it = 0; it < b.max_newton_iterations; ++it)
       {
@@ -428,22 +499,40 @@ namespace usp::impact_fe::three_d
         changed = (long long)std::llround(Utilities::MPI::sum(double(changed), comm));
         changes_seen += changed;
 
-        // Constrained rows, contact forces, friction.
-        std::map<types::global_dof_index, double> fixed = dirichlet;
-        double gap_error = 0, reference = 0, Fn = 0, Ft = 0;
-        rhs = f_int;
-        rhs *= -1.0;
+        // The constraints of the Newton correction du: hanging nodes, the
+        // homogeneous Dirichlet rows, and du_z = gap at the active nodes (all
+        // locally relevant ones, so that every rank eliminates a row alike).
+        newton_constraints.clear();
+        newton_constraints.reinit(relevant);
+        double gap_error = 0;
+        for (std::size_t i = 0; i < surface.size(); ++i)
+          if (active[i])
+            {
+              const double gap = sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2]);
+              newton_constraints.add_line(surface[i].dof[2]);
+              newton_constraints.set_inhomogeneity(surface[i].dof[2], gap);
+              if (surface[i].owned)
+                gap_error = std::max(gap_error, std::abs(gap));
+            }
+        for (const auto &kv : dirichlet)
+          if (!newton_constraints.is_constrained(kv.first))
+            newton_constraints.add_line(kv.first);
+        newton_constraints.merge(hanging, AffineConstraints<double>::left_object_wins);
+        newton_constraints.close();
+
+        // Contact forces and friction at the owned active nodes.
+        double reference = 0, Fn = 0, Ft = 0;
+        residual_vector  = f_int;
+        residual_vector *= -1.0;
         for (std::size_t i = 0; i < surface.size(); ++i)
           {
             if (!surface[i].owned)
               continue;
-            T_now[i] = Tensor<1, 2>();
+            T_now[i]      = Tensor<1, 2>();
+            K_friction[i] = {{0, 0, 0, 0}};
             if (!active[i])
               continue;
-            const double gap         = sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2]);
-            fixed[surface[i].dof[2]] = gap;
-            gap_error                = std::max(gap_error, std::abs(gap));
-            const double P           = -f_int(surface[i].dof[2]);
+            const double P = -f_int(surface[i].dof[2]);
             reference += std::abs(P);
             Fn += P;
             if (mu > 0)
@@ -472,24 +561,19 @@ namespace usp::impact_fe::three_d
                   }
                 else
                   T_now[i] = Ttr;
+                K_friction[i] = {{K[0][0], K[0][1], K[1][0], K[1][1]}};
                 for (int a = 0; a < 2; ++a)
-                  {
-                    rhs(surface[i].dof[a]) += T_now[i][a];
-                    for (int c = 0; c < 2; ++c)
-                      if (K[a][c] != 0)
-                        system_matrix.add(surface[i].dof[a], surface[i].dof[c], K[a][c]);
-                  }
+                  residual_vector(surface[i].dof[a]) += T_now[i][a];
                 Ft += T_now[i][0];
                 reference += T_now[i].norm();
               }
           }
-        rhs.compress(VectorOperation::add);
-        system_matrix.compress(VectorOperation::add);
+        residual_vector.compress(VectorOperation::add);
         // The residual on the free rows.
         double residual2 = 0;
         for (const auto d : owned)
-          if (fixed.find(d) == fixed.end() && !hanging.is_constrained(d))
-            residual2 += rhs(d) * rhs(d);
+          if (!newton_constraints.is_constrained(d))
+            residual2 += residual_vector(d) * residual_vector(d);
         const double residual = std::sqrt(Utilities::MPI::sum(residual2, comm));
         reference             = force_scale + Utilities::MPI::sum(reference, comm);
         gap_error             = Utilities::MPI::max(gap_error, comm);
@@ -517,36 +601,159 @@ namespace usp::impact_fe::three_d
         if (!std::isfinite(residual))
           return false;
 
-        du = 0;
-        MatrixTools::apply_boundary_values(fixed, system_matrix, du, rhs, false);
+        // The Newton matrix and right-hand side, built through the
+        // constraints from the stored cell tangents and the nodal friction
+        // terms, all before the one compress (step-42's way): constrained
+        // rows and columns are eliminated symmetrically, the inhomogeneities
+        // (the gaps) moved to the right-hand side.
+        t0            = std::chrono::steady_clock::now();
+        system_matrix = 0;
+        rhs           = 0;
+        {
+          FullMatrix<double> cell_matrix(n, n);
+          Vector<double> cell_rhs(n);
+          std::vector<types::global_dof_index> dofs(n);
+          for (const auto &cell : dof_handler.active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                cell->get_dof_indices(dofs);
+                const std::size_t c = cell->active_cell_index();
+                std::copy(cell_tangent.begin() + c * n * n,
+                          cell_tangent.begin() + (c + 1) * n * n,
+                          &cell_matrix(0, 0));
+                for (unsigned int i = 0; i < n; ++i)
+                  cell_rhs(i) = -cell_force[c * n + i];
+                newton_constraints.distribute_local_to_global(
+                  cell_matrix, cell_rhs, dofs, system_matrix, rhs, true);
+              }
+          FullMatrix<double> node_matrix(2, 2);
+          Vector<double> node_rhs(2);
+          std::vector<types::global_dof_index> node_dofs(2);
+          if (mu > 0)
+            for (std::size_t i = 0; i < surface.size(); ++i)
+              if (surface[i].owned && active[i])
+                {
+                  node_dofs = {surface[i].dof[0], surface[i].dof[1]};
+                  for (int a = 0; a < 2; ++a)
+                    {
+                      node_rhs(a) = T_now[i][a];
+                      for (int c = 0; c < 2; ++c)
+                        node_matrix(a, c) = K_friction[i][2 * a + c];
+                    }
+                  newton_constraints.distribute_local_to_global(
+                    node_matrix, node_rhs, node_dofs, system_matrix, rhs, true);
+                }
+        }
+        system_matrix.compress(VectorOperation::add);
+        rhs.compress(VectorOperation::add);
+        time_matrix += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
         t0 = std::chrono::steady_clock::now();
-        TrilinosWrappers::PreconditionAMG amg;
-        TrilinosWrappers::PreconditionAMG::AdditionalData data;
-        data.elliptic              = true;
-        data.higher_order_elements = b.fe_degree > 1;
-        data.smoother_sweeps       = 2;
-        data.aggregation_threshold = 0.02;
-        data.constant_modes        = constant_modes;
-        amg.initialize(system_matrix, data);
-        SolverControl control(3000, std::max(p.linear_tolerance * rhs.l2_norm(), 1e-300));
-        // right preconditioning: the tolerance applies to the true residual
-        SolverGMRES<VectorType> gmres(control, SolverGMRES<VectorType>::AdditionalData(150, true));
-        try
+        du = 0;
+        if (p.linear_solver == "direct")
           {
-            gmres.solve(system_matrix, du, rhs, amg);
+            // GMRES preconditioned by the LU factor of an earlier Newton
+            // matrix (exact when just refactorised), to a tight tolerance:
+            // the correction is that of a direct solve, whatever the partition.
+            const std::string package = "Amesos_Mumps"; // 1.2-3x faster than Amesos_Klu here (measured)
+            bool fresh                = false;
+            if (!factor.ready() || gmres_last > refactor_above)
+              {
+                factor.factorize(system_matrix, package);
+                fresh = true;
+              }
+            for (;;)
+              {
+                SolverControl control(fresh ? 30 : 3 * refactor_above,
+                                      std::max(1e-12 * rhs.l2_norm(), 1e-300));
+                SolverGMRES<VectorType> gmres(control, SolverGMRES<VectorType>::AdditionalData(150, true));
+                du = 0;
+                try
+                  {
+                    gmres.solve(system_matrix, du, rhs, factor);
+                    gmres_last = control.last_step();
+                    linear_iterations += control.last_step();
+                    break;
+                  }
+                catch (const SolverControl::NoConvergence &)
+                  {
+                    linear_iterations += control.last_step();
+                    gmres_last = control.last_step();
+                    // with a fresh factor GMRES stalls only at round-off (the
+                    // stick penalty makes the matrix stiff): keep the correction
+                    if (fresh && control.last_value() < 1e-8 * rhs.l2_norm())
+                      break;
+                    if (fresh)
+                      return false;
+                    factor.factorize(system_matrix, package);
+                    fresh = true;
+                  }
+              }
           }
-        catch (const SolverControl::NoConvergence &)
+        else
           {
-            return false;
+            TrilinosWrappers::PreconditionAMG amg;
+            TrilinosWrappers::PreconditionAMG::AdditionalData data;
+            data.elliptic              = true;
+            data.higher_order_elements = b.fe_degree > 1;
+            data.smoother_sweeps       = 2;
+            data.aggregation_threshold = 0.02;
+            data.constant_modes        = constant_modes;
+            amg.initialize(system_matrix, data);
+            SolverControl control(3000, std::max(p.linear_tolerance * rhs.l2_norm(), 1e-300));
+            // right preconditioning: the tolerance applies to the true residual
+            SolverGMRES<VectorType> gmres(control, SolverGMRES<VectorType>::AdditionalData(150, true));
+            try
+              {
+                gmres.solve(system_matrix, du, rhs, amg);
+              }
+            catch (const SolverControl::NoConvergence &)
+              {
+                return false;
+              }
+            linear_iterations += control.last_step();
           }
-        linear_iterations += control.last_step();
         time_solve += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        hanging.distribute(du);
+        newton_constraints.distribute(du);
         u_owned += du;
         u       = u_owned;
         du_last = du;
       }
     return false;
+  }
+
+  double ObliqueImpact::contact_half_width(double delta, double xc) const
+  {
+    // Across the sliding (along y) on the column of surface nodes nearest to
+    // the shot's centre: between the last active node and the next free one
+    // the gap of a Hertzian contact grows as (y - a)^(3/2), fitted through
+    // the first two free nodes (as the axisymmetric model's contact radius).
+    const double s = h / b.fe_degree;
+    const double x_col = s * std::round(xc / s);
+    std::vector<std::array<double, 3>> column; // y, active, gap
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      if (surface[i].owned && std::abs(surface[i].x[0] - x_col) < 1e-3 * s)
+        column.push_back({{surface[i].x[1],
+                           double(active[i]),
+                           sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2])}});
+    std::vector<std::array<double, 3>> all;
+    for (const auto &v : Utilities::MPI::all_gather(comm, column))
+      all.insert(all.end(), v.begin(), v.end());
+    std::sort(all.begin(), all.end());
+    int last = -1;
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (all[i][1] > 0.5)
+        last = int(i);
+    if (last < 0)
+      return 0;
+    if (std::size_t(last + 2) >= all.size())
+      return all[last][0];
+    const double r0 = all[last][0], r1 = all[last + 1][0], r2 = all[last + 2][0];
+    const double g1 = all[last + 1][2], g2 = all[last + 2][2];
+    if (!(g1 > 0 && g2 > g1))
+      return 0.5 * (r0 + r1);
+    const double k = std::pow(g1 / g2, 2.0 / 3.0);
+    return std::min(std::max((r1 - k * r2) / (1 - k), r0), r1);
   }
 
   void ObliqueImpact::commit_step(double &plastic_work, double &max_peeq)
@@ -788,9 +995,13 @@ namespace usp::impact_fe::three_d
           break;
         }
 
-    // Print-disc averages (radius: half the print width), Gauss in r and in
+    // Print-disc averages (radius: the contact half width across the sliding
+    // at the peak force, as the axisymmetric model's print radius, unless
+    // given), Gauss in r and in
     // the angle over the half disc y >= 0 (the other half is its mirror).
-    const double a_print = std::max(0.5 * res.print_width_m, 1e-3 * a_est);
+    const double a_print = p.print_average_radius_m > 0 ? p.print_average_radius_m
+                                                        : std::max(res.print_radius_m, 1e-3 * a_est);
+    res.print_average_radius_m = a_print;
     const QGauss<1> gr(6), ga(6);
     pts.clear();
     for (int i = 0; i < np; ++i)
@@ -816,6 +1027,42 @@ namespace usp::impact_fe::three_d
             res.sigma_yy_print_average_Pa[i] += wgt * syy;
             res.sigma_rr_print_average_Pa[i] += wgt * (sxx * c * c + syy * s * s + 2 * sxy * s * c);
           }
+
+    {
+      const std::vector<double> &z = res.depth_m;
+      const auto peak_of           = [&](const std::vector<double> &sv, double &peak, double &depth, double &zero) {
+        std::size_t i0 = 0;
+        for (std::size_t i = 0; i < z.size(); ++i)
+          if (sv[i] < sv[i0])
+            i0 = i;
+        peak  = sv[i0];
+        depth = z[i0];
+        zero  = z.back();
+        if (i0 > 0 && i0 + 1 < z.size())
+          {
+            const double a = sv[i0 - 1], bb = sv[i0], c = sv[i0 + 1], curvature = a - 2 * bb + c;
+            if (curvature > 0)
+              {
+                const double x = std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5);
+                peak           = bb + 0.5 * x * (c - a) + 0.5 * x * x * curvature;
+                depth          = z[i0] + x * (z[i0 + 1] - z[i0]);
+              }
+          }
+        for (std::size_t i = i0; i + 1 < z.size(); ++i)
+          if (sv[i] < 0 && sv[i + 1] >= 0)
+            {
+              zero = z[i] + (z[i + 1] - z[i]) * sv[i] / (sv[i] - sv[i + 1]);
+              break;
+            }
+      };
+      double d1, d2;
+      peak_of(res.sigma_rr_print_average_Pa,
+              res.average_peak_residual_stress_Pa,
+              res.average_depth_of_peak_m,
+              res.average_compressive_depth_m);
+      peak_of(res.sigma_xx_print_average_Pa, res.average_peak_sigma_xx_Pa, d1, d2);
+      peak_of(res.sigma_yy_print_average_Pa, res.average_peak_sigma_yy_Pa, d1, d2);
+    }
 
     // Lines through the print centre at the depth of the peak.
     const int nl = 61;
@@ -949,6 +1196,8 @@ namespace usp::impact_fe::three_d
         if (vn > 0 && vn_new <= 0 && an_new < 0)
           delta_max = std::max(delta_max, delta_new - vn_new * vn_new / (2 * an_new));
         delta_max = std::max(delta_max, delta_new);
+        if (Fn_new > F_peak)
+          contact_half_width_at_peak = contact_half_width(delta_new, xc_new);
         F_peak    = std::max(F_peak, Fn_new);
         Ft_peak   = std::max(Ft_peak, std::abs(Ft_new));
         vn_b      = vn;
@@ -1019,7 +1268,12 @@ namespace usp::impact_fe::three_d
     res.plastic_work_J    = Utilities::MPI::sum(plastic_work, comm);
     res.frictional_work_J = friction_slip_work;
     res.max_peeq          = Utilities::MPI::max(max_peeq, comm);
-    extract(res, vtu_dir, vtu_base);
+    res.print_radius_m = contact_half_width_at_peak;
+    {
+      const auto t0 = std::chrono::steady_clock::now();
+      extract(res, vtu_dir, vtu_base);
+      time_output += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
     if (res.print_width_m > 2 * (b.fine_zone_radius * a_est))
       log(format(
         "  warning: the print (width %.4g m) left the fine zone (%.4g m): raise 'Mesh/Fine zone radius'",
@@ -1029,6 +1283,9 @@ namespace usp::impact_fe::three_d
     res.linear_iterations = linear_iterations;
     res.time_assembly_s   = time_assembly;
     res.time_solve_s      = time_solve;
+    res.time_matrix_s     = time_matrix;
+    res.factorizations    = factor.factorizations;
+    res.time_output_s     = time_output;
     Utilities::System::MemoryStats mem;
     Utilities::System::get_memory_stats(mem);
     res.memory_MB = Utilities::MPI::sum(double(mem.VmRSS) / 1024.0, comm);
@@ -1048,16 +1305,18 @@ namespace usp::impact_fe::three_d
                res.print_depth_m,
                res.peak_residual_stress_Pa) +
         format(" at %.4g m, compressive depth %.4g m", res.depth_of_peak_m, res.compressive_depth_m));
-    log(format("  %.0f steps, %.0f Newton iterations, %.0f GMRES iterations, %.0f step cuts, ",
+    log(format("  %.0f steps, %.0f Newton iterations, %.0f GMRES iterations, %.0f LU factorisations, ",
                res.time_steps,
                res.newton_iterations,
                res.linear_iterations,
-               res.step_cuts) +
-        format("%.3g s (assembly %.3g s, linear solves %.3g s), %.4g MB",
+               res.factorizations) +
+        format("%.0f step cuts, ", res.step_cuts) +
+        format("%.3g s (material update %.3g s, matrix %.3g s, linear solves %.3g s, ",
                res.wall_time_s,
                time_assembly,
-               time_solve,
-               res.memory_MB));
+               time_matrix,
+               time_solve) +
+        format("profiles and output %.3g s), %.4g MB", time_output, res.memory_MB));
     return res;
   }
 

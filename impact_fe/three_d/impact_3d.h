@@ -6,7 +6,7 @@
 // quadrature points (impact_fe/j2_plasticity.h), unilateral contact by an
 // active set, Coulomb friction by a return map on the nodal tangential
 // forces with a regularised (penalty) stick, Newton with the consistent
-// tangent, CG with Trilinos ML algebraic multigrid; the shot's translation
+// tangent, a sparse direct solver (MUMPS) or GMRES with Trilinos ML AMG; the shot's translation
 // (normal and tangential) and spin integrated by velocity Verlet until it
 // leaves the surface; then the residual state.
 #include <deal.II/base/mpi.h>
@@ -31,7 +31,9 @@ namespace usp::impact_fe::three_d
     double friction_coefficient = 0;  // Coulomb mu
     double stick_stiffness      = 100; // penalty of the regularised stick, in units of E h (-)
     int transition_layers       = 2;   // cells of each size around the finer zone (-)
-    double linear_tolerance     = 1e-8; // CG, relative to the right-hand side (-)
+    double linear_tolerance     = 1e-8; // GMRES ("amg" solver), relative to the right-hand side (-)
+    std::string linear_solver   = "direct"; // "direct" (sparse LU, MUMPS) or "amg" (GMRES + ML AMG)
+    double print_average_radius_m = 0;      // radius of the print-disc averages; 0: the model's print radius
     bool write_vtu              = true;
 
     double normal_velocity() const;     // V cos(theta)
@@ -57,8 +59,14 @@ namespace usp::impact_fe::three_d
     double kinetic_energy_in_J = 0, kinetic_energy_out_J = 0, plastic_work_J = 0, frictional_work_J = 0;
     double max_peeq = 0, wall_time_s = 0, memory_MB = 0;
     double estimated_contact_radius_m = 0, fine_cell_size_m = 0, target_half_width_m = 0;
-    double time_assembly_s = 0, time_solve_s = 0;
+    double time_assembly_s = 0, time_solve_s = 0; // material updates, linear solves (s)
+    double time_matrix_s = 0, time_output_s = 0;  // matrix assembly, profiles and output (s)
+    // Contact half width across the sliding (y) at the peak force (Hertzian
+    // fit between nodes, as the axisymmetric model's print radius), and the
+    // radius the print-disc averages used.
+    double print_radius_m = 0, print_average_radius_m = 0;
     long long dofs = 0, cells = 0;
+    int factorizations = 0; // numeric LU factorisations ('Linear solver' = direct)
     int time_steps = 0, newton_iterations = 0, linear_iterations = 0, step_cuts = 0, mpi_ranks = 1;
     bool converged = false;
 
@@ -66,6 +74,13 @@ namespace usp::impact_fe::three_d
     std::vector<double> depth_m, sigma_xx_centre_Pa, sigma_yy_centre_Pa, sigma_zz_centre_Pa, peeq_centre;
     // Averaged over the print disc (radius = half the print width) around the print centre.
     std::vector<double> sigma_xx_print_average_Pa, sigma_yy_print_average_Pa, sigma_rr_print_average_Pa;
+    // Of the print-averaged profiles (the pipeline's profile): peak (vertex
+    // of the parabola through the lowest grid point and its neighbours, as
+    // the axisymmetric model), its depth, and the compressive depth (first
+    // zero crossing below the peak), of sigma_rr; peaks of sigma_xx (along
+    // the sliding) and sigma_yy (across).
+    double average_peak_residual_stress_Pa = 0, average_depth_of_peak_m = 0, average_compressive_depth_m = 0;
+    double average_peak_sigma_xx_Pa = 0, average_peak_sigma_yy_Pa = 0;
     // Lines at the depth of the peak through the print centre: along the
     // sliding direction (x) and across it (y).
     std::vector<double> line_offset_m, sigma_xx_along_Pa, sigma_yy_along_Pa, sigma_xx_across_Pa,

@@ -52,7 +52,14 @@ namespace usp::impact_fe::three_d
     prm.declare_entry("Linear tolerance",
                       "1e-8",
                       Double(1e-14, 1e-2),
-                      "CG tolerance relative to the norm of the right-hand side (-).");
+                      "GMRES tolerance relative to the norm of the right-hand side, with 'Linear solver' = "
+                      "amg (-).");
+    prm.declare_entry("Linear solver",
+                      "direct",
+                      dealii::Patterns::Selection("direct|amg"),
+                      "direct: sparse LU (MUMPS, distributed over the ranks), exact to round-off and the "
+                      "fastest up to about 10^5 dofs; amg: GMRES with Trilinos ML algebraic multigrid, "
+                      "for larger meshes (docs/theory_impact_3d.md, section 3).");
     prm.leave_subsection();
   }
 
@@ -66,6 +73,9 @@ namespace usp::impact_fe::three_d
     if (p.base.dynamic_target)
       throw InputError("entry 'Time stepping/Target inertia' = true: must be false for impact3d "
                        "(the 3D target is quasi-static)");
+    if (!p.base.rigid || p.base.adaptive_steps) // the 2D model's elastic shot and adaptive steps (issue 4)
+      throw InputError(std::string("entry '") + (p.base.rigid ? "Time stepping/Adaptive" : "Shot/Rigid") +
+                       "': must be " + (p.base.rigid ? "false" : "true") + " for impact3d (rigid shot, fixed steps)");
     p.impact_speed_m_s = p.base.impact_velocity_m_s;
     p.write_vtu        = p.base.write_vtu;
     prm.enter_subsection("Three-d");
@@ -75,6 +85,7 @@ namespace usp::impact_fe::three_d
     p.stick_stiffness      = prm.get_double("Stick stiffness");
     p.transition_layers    = prm.get_integer("Transition layers");
     p.linear_tolerance     = prm.get_double("Linear tolerance");
+    p.linear_solver        = prm.get("Linear solver");
     prm.leave_subsection();
     require(p.incidence_angle_deg >= 0 && p.incidence_angle_deg <= 80,
             "Three-d/Incidence angle",

@@ -36,7 +36,7 @@ usp_cli_test(print_parameters_json 0 "\"Random seed\"" impact --print-parameters
 usp_cli_test(report_nothing 2 "holds no impacts.h5" report .)
 
 # The parameter reference in docs/ is generated; it must match the code.
-foreach(_sub chamber impact pipeline)
+foreach(_sub chamber impact pipeline impact3d patch)
   add_test(NAME docs.parameters_up_to_date.${_sub}
     COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DSUB=${_sub}
       -DDOC=${CMAKE_SOURCE_DIR}/docs/parameters/${_sub}.prm -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${_sub}.prm

@@ -1,0 +1,107 @@
+#pragma once
+// A square patch of the sample struck by a sequence of normal impacts
+// (docs/theory_patch.md): one 3D elastoplastic target block whose plastic
+// history is carried from impact to impact.
+//
+// Target: the block -B <= x, y <= B, -B <= z <= 0 (bottom fixed, sides and
+// top free), small-strain J2 plasticity at the quadrature points
+// (impact_fe/j2_plasticity.h; the history eps_p, X, p is never reset), a
+// quasi-static equilibrium at every instant
+//     int_Omega sigma(eps(u)) : eps(v) dV = sum_i P_i v_z,i ,
+// Q1 elements on a p4est octree: uniform cubes of edge h under the patch
+// (|x|, |y| < fine half width, depth < fine depth) and cubes doubling in
+// size away from it (hanging nodes condensed by AffineConstraints).
+// Shot k: a rigid sphere of radius R and mass m, centre above (x_k, y_k),
+// lower surface z_s(X, Y) = -delta + R - sqrt(R^2 - (X - x_k)^2 - (Y - y_k)^2);
+// frictionless unilateral contact at the surface nodes, g_i = z_s - u_z,i >= 0,
+// P_i >= 0, g_i P_i = 0, by a primal-dual active set inside Newton's
+// iterations; the shot's motion m delta'' = -F, F = sum_i P_i, by velocity
+// Verlet from delta = delta_0 (first touch of the current, already dented
+// surface) with delta' = V_k until F returns to 0; then the contact is
+// removed and the residual state is found (equilibrium without load),
+// which is the initial state of impact k + 1.
+// Output: the residual stresses averaged over the patch square
+// |x|, |y| <= L/2 at each depth,
+//     <sigma_ij>(z) = (1/L^2) int_{-L/2}^{L/2} int_{-L/2}^{L/2} sigma_ij(x, y, z) dx dy,
+// with sigma_ij reconstructed in each cell by the Q1 polynomial through its
+// 2 x 2 x 2 Gauss point values (exact for the area integral of that field).
+#include <deal.II/base/mpi.h>
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "impact_fe/impact_parameters.h"
+
+namespace usp::impact_fe::patch
+{
+  struct PatchModelParameters
+  {
+    /// Shot, target material, Newton tolerance and limits, profile depth
+    /// and points (the Impact section's entries).
+    ImpactParameters base;
+    double patch_size_m          = 0; // L: the averaging square |x|, |y| <= L/2
+    double fine_half_width_m     = 0; // uniform cells for |x|, |y| below this
+    double fine_depth_m          = 0; // and depths below this
+    double cell_size_m           = 0; // h: edge of the uniform cells
+    double block_half_width_m    = 0; // B (at least; rounded up to h 2^K)
+    int transition_layers        = 2; // cells of each size around the finer zone
+    int steps_per_contact_time   = 20;
+    double linear_tolerance      = 1e-8; // GMRES, relative to the right-hand side
+  };
+
+  /// What one impact of the sequence did.
+  struct ImpactOutcome
+  {
+    double x_m = 0, y_m = 0, impact_velocity_m_s = 0, rebound_velocity_m_s = 0, restitution = 0;
+    double peak_force_N = 0, contact_time_s = 0, max_penetration_m = 0, print_diameter_m = 0;
+    double plastic_work_J = 0, max_peeq = 0, wall_time_s = 0;
+    int time_steps = 0, newton_iterations = 0, linear_iterations = 0, step_cuts = 0;
+  };
+
+  /// Patch-averaged residual profiles on the depth grid (0 = surface).
+  struct PatchProfiles
+  {
+    std::vector<double> depth_m, sigma_xx_Pa, sigma_yy_Pa, sigma_zz_Pa, peeq;
+  };
+
+  class PatchModel
+  {
+  public:
+    /// Builds the mesh and the system on COMM. LOG gets one line per event
+    /// (lines starting "  step" are per-step detail).
+    PatchModel(const PatchModelParameters &p, MPI_Comm comm, std::function<void(const std::string &)> log = {});
+    ~PatchModel();
+    PatchModel(const PatchModel &)            = delete;
+    PatchModel &operator=(const PatchModel &) = delete;
+
+    /// One normal impact at (x, y) (m) with velocity V (m/s, > 0) on the
+    /// current state, through loading, rebound and the residual state.
+    /// Throws SolverError if Newton's iterations fail.
+    ImpactOutcome impact(double x, double y, double velocity);
+
+    /// The residual fields averaged over the patch square (every rank).
+    PatchProfiles patch_average() const;
+
+    /// The residual fields at points (every rank gets all): per point
+    /// sigma_xx, sigma_yy, sigma_zz, sigma_xy, sigma_xz, sigma_yz (Pa) and
+    /// the equivalent plastic strain, from each cell's Q1 reconstruction.
+    std::vector<std::array<double, 7>> sample(const std::vector<std::array<double, 3>> &points) const;
+
+    /// Residual sigma_rr about the vertical axis through (x, y), averaged
+    /// over the disc of radius A at each depth of the profile grid (the
+    /// single-impact models' print average), on every rank.
+    std::vector<double> disc_average_sigma_rr(double x, double y, double radius) const;
+
+    long long n_dofs() const;
+    long long n_cells() const;
+    double cell_size() const;        // h actually used (m)
+    double block_half_width() const; // B actually used (m)
+
+  private:
+    class Impl;
+    std::unique_ptr<Impl> impl;
+  };
+} // namespace usp::impact_fe::patch

@@ -1,0 +1,212 @@
+// Tests of the multi-impact patch (docs/theory_patch.md). Each compares
+// with the axisymmetric model, with another run or with the input rules,
+// and can fail; measured numbers are printed. Own main: MPI first.
+#include <deal.II/base/mpi.h>
+
+#include <cmath>
+#include <cstdio>
+#include <gtest/gtest.h>
+
+#include "common/errors.h"
+#include "common/hdf5_file.h"
+#include "common/parameters.h"
+#include "coupling/pipeline.h"
+#include "impact_fe/impact_model.h"
+#include "impact_fe/j2_plasticity.h"
+#include "impact_fe/patch/patch_command.h"
+#include "impact_fe/patch/patch_model.h"
+
+using namespace usp::impact_fe;
+using namespace usp::impact_fe::patch;
+
+namespace
+{
+  // 3 mm 100Cr6 on Al 2024-T351 (built-in, Johnson-Cook), profiles to 0.8 mm.
+  ImpactParameters impact_parameters()
+  {
+    dealii::ParameterHandler prm;
+    declare_impact_parameters(prm);
+    usp::set_parameter(prm, "Output/Profile points=41");
+    usp::set_parameter(prm, "Output/Profile depth=8e-4");
+    return parse_impact_parameters(prm);
+  }
+
+  // A patch around one impact at the origin: the print radius a (of the
+  // axisymmetric model) sizes it; Q1 at CELLS cells per a.
+  PatchModelParameters model_parameters(const ImpactParameters &ip, double a, int cells, double block = 30)
+  {
+    PatchModelParameters mp;
+    mp.base                   = ip;
+    mp.patch_size_m           = 4 * a;
+    mp.cell_size_m            = a / cells;
+    mp.fine_half_width_m      = 2 * a;
+    mp.fine_depth_m           = 3 * a;
+    mp.block_half_width_m     = block * a;
+    mp.transition_layers      = 2;
+    mp.steps_per_contact_time = 20;
+    return mp;
+  }
+} // namespace
+
+// One impact on the fresh patch against the axisymmetric model (Q2, 8 cells
+// per contact radius, the pipeline's resolution) at 3 m/s: the print-disc
+// average of sigma_rr about the impact and the print diameter.
+TEST(ImpactPatch, OneImpactMatchesAxisymmetric)
+{
+  const ImpactParameters ip = impact_parameters();
+  const double v            = 3.0;
+  const ImpactResult axi    = simulate_impact(ip, v);
+  const double a            = 0.5 * axi.print_diameter_m;
+  PatchModel model(model_parameters(ip, a, 3), MPI_COMM_WORLD);
+  const ImpactOutcome o        = model.impact(0, 0, v);
+  const std::vector<double> rr = model.disc_average_sigma_rr(0, 0, a);
+  const auto m3 = usp::coupling::profile_metrics(axi.depth_m, rr);
+  const auto ma = usp::coupling::profile_metrics(axi.depth_m, axi.sigma_rr_print_average_Pa);
+  const double peak_err  = std::abs(m3.peak_stress_Pa - ma.peak_stress_Pa) / std::abs(ma.peak_stress_Pa);
+  const double depth_err = std::abs(m3.compressive_depth_m - ma.compressive_depth_m) / ma.compressive_depth_m;
+  const double rest_err  = std::abs(o.restitution - axi.restitution) / axi.restitution;
+  std::printf("one impact, %g m/s: patch peak %.4g Pa at %.4g m, compressive depth %.4g m, restitution %.4f, "
+              "print %.4g m; axisymmetric %.4g Pa at %.4g m, %.4g m, %.4f, %.4g m; peak %.3f %%, compressive "
+              "depth %.3f %%, restitution %.3f %% (%lld dofs, %.1f s)\n",
+              v, m3.peak_stress_Pa, m3.depth_of_peak_m, m3.compressive_depth_m, o.restitution, o.print_diameter_m,
+              ma.peak_stress_Pa, ma.depth_of_peak_m, ma.compressive_depth_m, axi.restitution, axi.print_diameter_m,
+              100 * peak_err, 100 * depth_err, 100 * rest_err, model.n_dofs(), o.wall_time_s);
+  // Tolerances from the measured differences at 3 cells per contact radius
+  // (docs/theory_patch.md): peak +36.1 %, compressive depth 2.3 %,
+  // restitution 0.9 %. The peak is a local value that Q1 hexahedra this
+  // coarse overshoot (the 3D single-impact model measured +43 % at 3 and
+  // +24 % at 4 cells/a against the axisymmetric model, docs/theory_impact_3d.md);
+  // the integral measures agree within a few per cent.
+  EXPECT_LT(peak_err, 0.45);
+  EXPECT_LT(depth_err, 0.05);
+  EXPECT_LT(rest_err, 0.03);
+}
+
+// Two impacts at the same point and velocity: the second meets a dent that
+// fits it and a hardened, prestressed material, so it does less plastic
+// work and rebounds faster (the shakedown direction).
+TEST(ImpactPatch, SecondImpactAtSamePointDoesLessPlasticWork)
+{
+  const ImpactParameters ip = impact_parameters();
+  const double v            = 3.0;
+  const double a            = 0.5 * simulate_impact(ip, v).print_diameter_m;
+  PatchModel model(model_parameters(ip, a, 3), MPI_COMM_WORLD);
+  const ImpactOutcome o1 = model.impact(0, 0, v);
+  const ImpactOutcome o2 = model.impact(0, 0, v);
+  std::printf("same point twice at %g m/s: plastic work %.4g J then %.4g J (ratio %.3f), restitution %.4f then "
+              "%.4f\n",
+              v, o1.plastic_work_J, o2.plastic_work_J, o2.plastic_work_J / o1.plastic_work_J, o1.restitution,
+              o2.restitution);
+  // Measured (3 cells/a, Al 2024-T351 Johnson-Cook): work ratio 0.731,
+  // restitution 0.593 then 0.728. Bounds: clearly less work, clearly more
+  // elastic rebound (a model that forgot the history gives ratio 1 and the
+  // same restitution).
+  EXPECT_GT(o1.plastic_work_J, 0);
+  EXPECT_LT(o2.plastic_work_J, 0.85 * o1.plastic_work_J);
+  EXPECT_GT(o2.restitution, o1.restitution + 0.05);
+}
+
+// The isotropic counterpart has the same monotonic uniaxial curve: with
+// b = gamma_k, sigma_y(p) + X(p) of the combined law equals the Voce law.
+TEST(ImpactPatch, IsotropicCounterpartHasTheSameMonotonicCurve)
+{
+  TargetMaterial m;
+  m.name                 = "custom";
+  m.law                  = HardeningLaw::armstrong_frederick;
+  m.yield_stress_Pa      = 345e6;
+  m.voce_saturation_Pa   = 122.5e6;
+  m.voce_rate            = 15;
+  m.kinematic_modulus_Pa = 1.8375e9;
+  m.dynamic_recovery     = 15;
+  const TargetMaterial iso = isotropic_counterpart(m);
+  EXPECT_EQ(iso.law, HardeningLaw::voce);
+  // Uniaxial strain-controlled path of both through the return map.
+  J2Plasticity af(m), vo(iso);
+  PlasticState sa, sv, na, nv;
+  // lateral stiffness d sigma_yy / d eps_lateral (both lateral components), elastic: 2 K + 2 G / 3
+  const double E = 2 * m.bulk_modulus() + 2 * m.shear_modulus() / 3, nu = m.poisson_ratio;
+  double max_diff = 0;
+  for (int k = 1; k <= 400; ++k)
+    {
+      // uniaxial stress by iterating the lateral strain (sigma_yy = sigma_zz = 0)
+      const double ex = 2e-4 * k;
+      double ey_a = -nu * ex, ey_v = -nu * ex;
+      Tensor2 sig_a, sig_v;
+      for (int it = 0; it < 60; ++it)
+        {
+          Tensor2 e;
+          e[0][0] = ex;
+          e[1][1] = e[2][2] = ey_a;
+          sig_a             = af.project_to_yield_surface(e, sa, 0, na, nullptr);
+          ey_a -= sig_a[1][1] / E;
+          e[1][1] = e[2][2] = ey_v;
+          sig_v             = vo.project_to_yield_surface(e, sv, 0, nv, nullptr);
+          ey_v -= sig_v[1][1] / E;
+        }
+      sa       = na;
+      sv       = nv;
+      max_diff = std::max(max_diff, std::abs(sig_a[0][0] - sig_v[0][0]));
+    }
+  std::printf("monotonic uniaxial to 8 %% strain: largest difference %.3g Pa\n", max_diff);
+  EXPECT_LT(max_diff, 1e5);
+}
+
+// The sequence: modulo placement puts every positive-velocity impact in the
+// square, in time order; sub-square keeps the ones inside; bad files fail.
+TEST(ImpactPatch, SequenceMappingAndBadInput)
+{
+  const std::string path = "test_patch_record.h5";
+  {
+    usp::H5Writer h5(path);
+    h5.set_attribute("chamber_length_m", 0.01);
+    h5.set_attribute("chamber_width_m", 0.005);
+    h5.write("impacts/time", std::vector<double>{0.3, 0.1, 0.2, 0.4}, "s", "t");
+    h5.write("impacts/x", std::vector<double>{0.001, 0.0095, 0.004, 0.002}, "m", "x");
+    h5.write("impacts/y", std::vector<double>{0.001, 0.0045, 0.002, 0.003}, "m", "y");
+    h5.write("impacts/normal_velocity", std::vector<double>{2.0, 3.0, -1.0, 4.0}, "m/s", "v");
+    h5.write("impacts/angle", std::vector<double>{0, 10, 20, 30}, "deg", "a");
+    h5.close();
+  }
+  const double S        = 1e-3;
+  const Sequence s      = read_sequence(path, Placement::modulo, S, 7);
+  ASSERT_EQ(s.time_s.size(), 3u);
+  EXPECT_DOUBLE_EQ(s.time_s[0], 0.1);
+  EXPECT_DOUBLE_EQ(s.normal_velocity_m_s[0], 3.0);
+  EXPECT_DOUBLE_EQ(s.normal_velocity_m_s[2], 4.0);
+  for (std::size_t i = 0; i < s.x_m.size(); ++i)
+    {
+      EXPECT_GE(s.x_m[i], -0.5 * S);
+      EXPECT_LT(s.x_m[i], 0.5 * S);
+      EXPECT_GE(s.y_m[i], -0.5 * S);
+      EXPECT_LT(s.y_m[i], 0.5 * S);
+    }
+  // the same seed, the same mapping; another seed, another offset
+  const Sequence s2 = read_sequence(path, Placement::modulo, S, 7), s3 = read_sequence(path, Placement::modulo, S, 8);
+  EXPECT_EQ(s.x_m, s2.x_m);
+  EXPECT_NE(s.x_m, s3.x_m);
+  EXPECT_THROW(read_sequence(path, Placement::sub_square, 0.02, 1), usp::InputError); // larger than the sample
+  EXPECT_THROW(read_sequence("no_such_file.h5", Placement::modulo, S, 1), usp::InputError);
+
+  dealii::ParameterHandler prm;
+  declare_patch_parameters(prm);
+  EXPECT_THROW(usp::set_parameter(prm, "Patch/Patch size=0.1"), usp::InputError);        // below 0.5
+  EXPECT_THROW(usp::set_parameter(prm, "Patch/Placement=random"), usp::InputError);      // not a choice
+  usp::set_parameter(prm, "Patch/Chamber record=no_such_file.h5");
+  EXPECT_THROW(parse_patch_parameters(prm), usp::InputError);
+  usp::set_parameter(prm, "Patch/Chamber record=" + path);
+  EXPECT_NO_THROW(parse_patch_parameters(prm));
+  usp::set_parameter(prm, "Patch/Block size=5"); // smaller than twice the fine zone
+  EXPECT_THROW(parse_patch_parameters(prm), usp::InputError);
+}
+
+int main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  ::testing::InitGoogleTest(&argc, argv);
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
+    {
+      auto &listeners = ::testing::UnitTest::GetInstance()->listeners();
+      delete listeners.Release(listeners.default_result_printer());
+    }
+  return RUN_ALL_TESTS();
+}
