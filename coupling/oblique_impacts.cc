@@ -12,6 +12,7 @@
 #include "common/hdf5_file.h"
 #include "common/run_folder.h"
 #include "coupling/node_store.h"
+#include "impact_fe/three_d/angle_criterion.h"
 #include "impact_fe/three_d/impact_3d.h"
 
 namespace usp::coupling
@@ -22,9 +23,12 @@ namespace usp::coupling
     prm.enter_subsection("Oblique impacts");
     prm.declare_entry(
       "Model",
-      "criterion",
+      "axisymmetric",
       Patterns::Selection("axisymmetric|criterion"),
-      "axisymmetric: every impact is modelled by the axisymmetric model at its normal velocity. "
+      "axisymmetric: every impact is modelled by the axisymmetric model at its normal velocity; "
+      "the error this leaves is estimated from the correction table of the averaged peak measured "
+      "in 3D (Al 2024-T351, 3 mm shot, friction 0.2: docs/theory_impact_3d.md) and enters the "
+      "error budget. "
       "criterion: the impacts with an incidence angle above 'Threshold angle' take the 3D model's "
       "change against the normal impact, D(z; V_n, theta) = sigma_3(V_n/cos theta, theta) - "
       "sigma_3(V_n, 0), interpolated on a grid of 3D runs; the run says how many impacts took which "
@@ -151,6 +155,21 @@ namespace usp::coupling
         }
     c.impacts_three_d      = class_v.size();
     c.impacts_axisymmetric = record.size() - class_v.size();
+    if (!op.three_d)
+      {
+        // No 3D run: the error of the normal-velocity model, estimated from
+        // the measured correction table of the averaged peak,
+        // (1/N) sum_i |C(theta_i, V_i) - 1| (docs/theory_impact_3d.md).
+        for (std::size_t i = 0; i < record.size(); ++i)
+          {
+            const double theta = std::min(record.angle_deg[i], 89.0);
+            const double speed = record.normal_velocity[i] / std::cos(theta * M_PI / 180.0);
+            c.below_threshold_error +=
+              std::abs(impact_fe::three_d::averaged_peak_correction(theta, speed) - 1) / record.size();
+          }
+        c.threshold_angle_deg = 90;
+        return c;
+      }
     if (class_v.empty())
       return c;
 

@@ -37,7 +37,7 @@ namespace usp::coupling
 {
   struct ObliqueParameters
   {
-    bool three_d                 = true;  // "Model = criterion"
+    bool three_d                 = false; // "Model = criterion"
     double threshold_angle_deg   = 13;
     double friction_coefficient  = 0.2;
     int velocity_nodes           = 2;
@@ -62,7 +62,9 @@ namespace usp::coupling
     std::vector<std::vector<double>> node_normal;
     /// <D>(z): to be added to the averaged profile.
     std::vector<double> averaged_change;
-    /// Estimated error of the impacts left axisymmetric, relative to SCALE.
+    /// Estimated error of the impacts left axisymmetric: relative to SCALE
+    /// from D at the threshold (Model = criterion), or from the measured
+    /// correction table of the averaged peak (Model = axisymmetric).
     double below_threshold_error = 0;
     /// sup_z |<D>| relative to SCALE.
     double change_relative     = 0;
