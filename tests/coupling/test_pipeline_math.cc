@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <random>
 
+#include "coupling/oblique_impacts.h"
 #include "coupling/pipeline.h"
 
 using namespace usp::coupling;
@@ -218,4 +219,31 @@ TEST(PaintedCoverage, UniformPrintsFollowAvramiClusteredOnesDoNot)
   // A print straddling the edge is clipped to the sample.
   const auto edge = paint_coverage({0.0}, {0.025}, {2e-3}, L, B, 1, 1, 1e-4);
   EXPECT_NEAR(edge.back(), 0.5 * M_PI * 1e-6 / (L * B), 0.03 * M_PI * 1e-6 / (L * B));
+}
+
+TEST(ObliqueImpacts, AxisymmetricModelCarriesTheTableError)
+{
+  // Model = axisymmetric: no 3D run; the error of treating every impact by
+  // its normal velocity is the mean |C - 1| of the correction table measured
+  // in 3D (impact_fe/three_d/angle_criterion.h: C = 0.916 at 30 deg). Half
+  // the impacts normal (C = 1), half at 30 deg and a speed of 4 m/s: 0.042.
+  ObliqueParameters op;
+  op.three_d = false;
+  ImpactRecord record;
+  for (int i = 0; i < 10; ++i)
+    {
+      const double theta = i % 2 ? 30.0 : 0.0;
+      record.angle_deg.push_back(theta);
+      record.normal_velocity.push_back(4.0 * std::cos(theta * M_PI / 180));
+      record.x.push_back(0);
+      record.y.push_back(0);
+    }
+  const usp::impact_fe::ImpactParameters ip;
+  const ObliqueCorrection c = compute_oblique_correction(op, ip, record, true, 1.0, "key", "", "", {});
+  EXPECT_EQ(c.impacts_three_d, 0u);
+  EXPECT_EQ(c.impacts_axisymmetric, 10u);
+  EXPECT_NEAR(c.below_threshold_error, 0.5 * (1 - 0.916), 0.002);
+  EXPECT_EQ(c.runs_computed, 0);
+  for (const double x : c.averaged_change)
+    EXPECT_EQ(x, 0.0);
 }
