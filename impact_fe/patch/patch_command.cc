@@ -20,8 +20,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <random>
@@ -108,7 +110,7 @@ end
     {
       if (!(r > 0))
         return 0;
-      const int n  = 64;
+      const int n    = 64;
       const double d = 2 * r / n;
       int inside     = 0;
       for (int i = 0; i < n; ++i)
@@ -148,22 +150,24 @@ end
     declare_impact_parameters(prm);
     prm.leave_subsection();
     prm.enter_subsection("Patch");
-    prm.declare_entry("Chamber record",
-                      "",
-                      Anything(),
-                      "impacts.h5 of a 'usp chamber' run whose impacts strike the patch in time order. Empty: "
-                      "the chamber runs in-process from 'Chamber scene' into OUTPUT/chamber/.");
+    prm.declare_entry(
+      "Chamber record",
+      "",
+      Anything(),
+      "impacts.h5 of a 'usp chamber' run whose impacts strike the patch in time order. Empty: "
+      "the chamber runs in-process from 'Chamber scene' into OUTPUT/chamber/.");
     prm.declare_entry("Chamber scene",
                       "inputs/chamber/test_small.prm",
                       Anything(),
                       "Parameter file of the in-process chamber run (relative paths: to the working folder, "
                       "else to the source tree). Its own 'Random seed' seeds the chamber.");
-    prm.declare_entry("Placement",
-                      "modulo",
-                      Selection("modulo|sub-square"),
-                      "modulo: every recorded point (x, y), shifted by a seeded random offset and taken modulo "
-                      "the impact square's side S (a periodic tiling of the sample); sub-square: only the "
-                      "points inside a seeded random S x S square of the sample, shifted into the patch.");
+    prm.declare_entry(
+      "Placement",
+      "modulo",
+      Selection("modulo|sub-square"),
+      "modulo: every recorded point (x, y), shifted by a seeded random offset and taken modulo "
+      "the impact square's side S (a periodic tiling of the sample); sub-square: only the "
+      "points inside a seeded random S x S square of the sample, shifted into the patch.");
     prm.declare_entry("Patch size",
                       "1.5",
                       Double(0.5, 20),
@@ -174,10 +178,11 @@ end
                       Double(0, 10),
                       "Impacts land up to this far beyond the averaging square (S = L + 2 w), in reference "
                       "contact radii (-): the square's edge sees its neighbours' prints.");
-    prm.declare_entry("Target coverage",
-                      "0.9",
-                      Double(0.01, 1.0),
-                      "The sequence stops when the painted coverage of the averaging square reaches this (-).");
+    prm.declare_entry(
+      "Target coverage",
+      "0.9",
+      Double(0.01, 1.0),
+      "The sequence stops when the painted coverage of the averaging square reaches this (-).");
     prm.declare_entry("Maximum impacts",
                       "5",
                       Integer(1, 100000),
@@ -239,7 +244,7 @@ end
     p.linear_tolerance         = prm.get_double("Linear tolerance");
     p.isotropic_comparison     = prm.get_bool("Isotropic comparison");
     p.make_plots               = prm.get_bool("Plots");
-    const double half_fine = p.patch_size + p.impact_margin + 2; // in contact radii, upper estimate
+    const double half_fine     = p.patch_size + p.impact_margin + 2; // in contact radii, upper estimate
     require(p.block_size >= 2 * std::max(half_fine, p.fine_zone_depth),
             "Patch/Block size",
             p.block_size,
@@ -284,10 +289,11 @@ end
     H5Reader r(path);
     Sequence s;
     const std::pair<const char *, std::vector<double> *> sets[] = {{"impacts/time", &s.time_s},
-                                                                  {"impacts/x", &s.x_m},
-                                                                  {"impacts/y", &s.y_m},
-                                                                  {"impacts/normal_velocity", &s.normal_velocity_m_s},
-                                                                  {"impacts/angle", &s.angle_deg}};
+                                                                   {"impacts/x", &s.x_m},
+                                                                   {"impacts/y", &s.y_m},
+                                                                   {"impacts/normal_velocity",
+                                                                    &s.normal_velocity_m_s},
+                                                                   {"impacts/angle", &s.angle_deg}};
     for (const auto &[name, target] : sets)
       {
         if (!r.has(name))
@@ -352,20 +358,163 @@ end
 
   namespace
   {
+    // Checkpoint of one 3D sequence NAME (combined | isotropic) in DIR:
+    //   NAME.kK.rankR.state  rank R's model state after K impacts (PatchModel::save_state);
+    //   NAME.sequence        K, what identifies the impacts done (the dofs, (x, y, V) of each), the outcomes
+    //                        and the patch profiles of impacts 1..K.
+    // The sequence file is renamed into place only after every rank has written its state,
+    // and the state of K - 1 is removed only then: a kill at any point leaves a consistent pair.
+    struct Checkpoint
+    {
+      std::string dir, name;
+      std::string state(std::size_t k, unsigned rank) const
+      {
+        return dir + "/" + name + ".k" + std::to_string(k) + ".rank" + std::to_string(rank) + ".state";
+      }
+      std::string sequence() const
+      {
+        return dir + "/" + name + ".sequence";
+      }
+    };
+
+    // What identifies the impacts done: the dofs, then (x, y, V) of each.
+    std::vector<double> sequence_key(const Sequence &seq, std::size_t k, long long dofs)
+    {
+      std::vector<double> key{double(dofs)};
+      for (std::size_t i = 0; i < k; ++i)
+        {
+          key.push_back(seq.x_m[i]);
+          key.push_back(seq.y_m[i]);
+          key.push_back(seq.normal_velocity_m_s[i]);
+        }
+      return key;
+    }
+
+    template <typename T>
+    void put(std::string &out, const T *data, std::size_t count)
+    {
+      out.append(reinterpret_cast<const char *>(data), count * sizeof(T));
+    }
+
+    template <typename T>
+    bool get(const std::string &in, std::size_t &pos, T *data, std::size_t count)
+    {
+      const std::size_t bytes = count * sizeof(T);
+      if (pos + bytes > in.size())
+        return false;
+      std::copy(in.data() + pos, in.data() + pos + bytes, reinterpret_cast<char *>(data));
+      pos += bytes;
+      return true;
+    }
+
+    void write_sequence_file(const Checkpoint &c, const Sequence &seq, const PatchRun &run)
+    {
+      std::string out               = "USPPSEQ1";
+      const std::vector<double> key = sequence_key(seq, run.outcomes.size(), run.dofs);
+      const std::uint64_t nk = key.size(), k = run.outcomes.size();
+      put(out, &nk, 1);
+      put(out, key.data(), key.size());
+      put(out, &k, 1);
+      for (std::size_t i = 0; i < k; ++i)
+        {
+          put(out, &run.outcomes[i], 1);
+          const PatchProfiles &pr = run.profiles[i];
+          const std::uint64_t np  = pr.depth_m.size();
+          put(out, &np, 1);
+          for (const auto *v : {&pr.depth_m, &pr.sigma_xx_Pa, &pr.sigma_yy_Pa, &pr.sigma_zz_Pa, &pr.peeq})
+            put(out, v->data(), np);
+        }
+      write_file_atomic(c.sequence(), out);
+    }
+
+    // Reads the impacts done from a checkpoint of the same sequence (the
+    // same first impacts on the same mesh; the run may plan more of them);
+    // false if none is there.
+    bool read_sequence_file(const Checkpoint &c, const Sequence &seq, std::size_t n, PatchRun &run)
+    {
+      if (!file_exists(c.sequence()))
+        return false;
+      const std::string in = read_file(c.sequence());
+      std::size_t pos      = 8;
+      std::uint64_t nk = 0, k = 0;
+      std::vector<double> stored;
+      bool ok = in.compare(0, 8, "USPPSEQ1") == 0 && get(in, pos, &nk, 1) && nk < (1u << 26);
+      if (ok)
+        {
+          stored.resize(nk);
+          ok = get(in, pos, stored.data(), nk) && get(in, pos, &k, 1);
+        }
+      if (!ok)
+        throw InputError("--restart: " + c.sequence() + " is not a patch checkpoint (or is truncated)");
+      if (k > n)
+        throw InputError("--restart: " + c.sequence() + " holds " + std::to_string(k) +
+                         " impacts, more than this run's " + std::to_string(n) + " (Patch/Maximum impacts)");
+      if (stored != sequence_key(seq, k, run.dofs))
+        throw InputError(
+          "--restart: " + c.sequence() +
+          " was written for another impact sequence or mesh (restart with the parameters, seed and "
+          "chamber record of the run it comes from)");
+      for (std::size_t i = 0; i < k; ++i)
+        {
+          ImpactOutcome o;
+          PatchProfiles pr;
+          std::uint64_t np = 0;
+          ok               = get(in, pos, &o, 1) && get(in, pos, &np, 1) && np < (1u << 24);
+          for (auto *v : {&pr.depth_m, &pr.sigma_xx_Pa, &pr.sigma_yy_Pa, &pr.sigma_zz_Pa, &pr.peeq})
+            {
+              v->resize(ok ? np : 0);
+              ok = ok && get(in, pos, v->data(), np);
+            }
+          if (!ok)
+            throw InputError("--restart: " + c.sequence() + " is truncated");
+          run.outcomes.push_back(o);
+          run.profiles.push_back(pr);
+        }
+      return true;
+    }
+
     PatchRun run_sequence(const PatchModelParameters &mp,
                           const Sequence &seq,
                           std::size_t n,
                           double v_yield,
+                          const Checkpoint &checkpoint,
+                          const std::string &restart_dir,
                           const std::function<void(const std::string &)> &log)
     {
       PatchRun run;
       PatchModel model(mp, MPI_COMM_WORLD, log);
-      run.dofs  = model.n_dofs();
-      run.cells = model.n_cells();
-      run.h     = model.cell_size();
-      run.B     = model.block_half_width();
+      run.dofs              = model.n_dofs();
+      run.cells             = model.n_cells();
+      run.h                 = model.cell_size();
+      run.B                 = model.block_half_width();
+      const auto key        = sequence_key(seq, n, run.dofs);
+      const unsigned rank   = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
       PatchProfiles current = model.patch_average();
-      for (std::size_t i = 0; i < n; ++i)
+      if (!restart_dir.empty())
+        {
+          const Checkpoint from{restart_dir + "/checkpoint", checkpoint.name};
+          if (read_sequence_file(from, seq, n, run) && !run.outcomes.empty())
+            {
+              model.load_state(from.state(run.outcomes.size(), rank));
+              current = run.profiles.back();
+              for (const auto &o : run.outcomes)
+                run.wall += o.wall_time_s;
+              log("patch: " + checkpoint.name + ": " + std::to_string(run.outcomes.size()) + " of " +
+                  std::to_string(n) + " impacts taken from " + from.sequence());
+            }
+        }
+      auto save = [&](std::size_t k) {
+        model.save_state(checkpoint.state(k, rank));
+        dealii::Utilities::MPI::sum(0, MPI_COMM_WORLD); // every rank's state is in place
+        if (rank == 0)
+          write_sequence_file(checkpoint, seq, run);
+        dealii::Utilities::MPI::sum(0, MPI_COMM_WORLD);
+        if (k > 0)
+          std::remove(checkpoint.state(k - 1, rank).c_str());
+      };
+      if (!run.outcomes.empty())
+        save(run.outcomes.size()); // the folder of this run holds its own checkpoint
+      for (std::size_t i = run.outcomes.size(); i < n; ++i)
         {
           ImpactOutcome o;
           o.x_m                 = seq.x_m[i];
@@ -373,14 +522,15 @@ end
           o.impact_velocity_m_s = seq.normal_velocity_m_s[i];
           if (seq.normal_velocity_m_s[i] > v_yield)
             {
-              log("patch: impact " + std::to_string(i + 1) + " of " + std::to_string(n) + " (" + mp.base.target.name +
-                  ")");
+              log("patch: impact " + std::to_string(i + 1) + " of " + std::to_string(n) + " (" +
+                  mp.base.target.name + ")");
               o       = model.impact(seq.x_m[i], seq.y_m[i], seq.normal_velocity_m_s[i]);
               current = model.patch_average();
             }
           run.wall += o.wall_time_s;
           run.outcomes.push_back(o);
           run.profiles.push_back(current);
+          save(i + 1);
         }
       return run;
     }
@@ -420,7 +570,8 @@ end
         .add("reference_compressive_depth_m", b.compressive_depth)
         .add("compressive_depth_difference_m", a.compressive_depth - b.compressive_depth)
         .add("compressive_depth_relative_difference",
-             b.compressive_depth > 0 ? (a.compressive_depth - b.compressive_depth) / b.compressive_depth : 0.0);
+             b.compressive_depth > 0 ? (a.compressive_depth - b.compressive_depth) / b.compressive_depth
+                                     : 0.0);
       return j;
     }
 
@@ -464,7 +615,7 @@ end
         }
 
       // 2. The reference impact: the record's rms normal velocity.
-      ImpactParameters ip = p.impact;
+      ImpactParameters ip  = p.impact;
       const double v_yield = johnson_yield_velocity(ip);
       double v_rms         = 0;
       {
@@ -477,15 +628,16 @@ end
               ++count;
             }
         if (count == 0)
-          throw InputError("'" + record + "': no impact above the yield onset velocity " + fixed(v_yield) + " m/s");
+          throw InputError("'" + record + "': no impact above the yield onset velocity " + fixed(v_yield) +
+                           " m/s");
         v_rms = std::sqrt(v_rms / count);
       }
       const ImpactResult ref = simulate_impact(ip, v_rms, quiet);
       const double a_ref = 0.5 * ref.print_diameter_m, L = p.patch_size * ref.print_diameter_m,
                    w = p.impact_margin * a_ref, S = L + 2 * w;
       log("patch: reference impact at the rms normal velocity " + fixed(v_rms) + " m/s: print diameter " +
-          fixed(ref.print_diameter_m) + " m; averaging square L = " + fixed(L) + " m, impact square S = " +
-          fixed(S) + " m");
+          fixed(ref.print_diameter_m) + " m; averaging square L = " + fixed(L) +
+          " m, impact square S = " + fixed(S) + " m");
 
       // 3. The sequence, in time order, until the coverage or the count.
       const Sequence seq = read_sequence(record, p.placement, S, ctx.seed);
@@ -541,7 +693,11 @@ end
       mp.transition_layers      = p.transition_layers;
       mp.steps_per_contact_time = p.steps_per_contact_time;
       mp.linear_tolerance       = p.linear_tolerance;
-      const PatchRun main_run   = run_sequence(mp, seq, n, v_yield, log);
+      const std::string cdir    = ctx.folder.path("checkpoint");
+      if (root)
+        std::filesystem::create_directories(cdir);
+      dealii::Utilities::MPI::sum(0, MPI_COMM_WORLD);
+      const PatchRun main_run = run_sequence(mp, seq, n, v_yield, {cdir, "combined"}, ctx.restart_dir, log);
 
       const bool do_iso = p.isotropic_comparison && ip.target.law == HardeningLaw::armstrong_frederick;
       PatchRun iso_run;
@@ -551,17 +707,18 @@ end
       if (do_iso)
         {
           for (std::size_t i = 0; i < n; ++i)
-            single_iso.push_back(seq.normal_velocity_m_s[i] > v_yield
-                                   ? simulate_impact(ip_iso, seq.normal_velocity_m_s[i], quiet).sigma_rr_print_average_Pa
-                                   : std::vector<double>(ip.profile_points, 0.0));
+            single_iso.push_back(
+              seq.normal_velocity_m_s[i] > v_yield
+                ? simulate_impact(ip_iso, seq.normal_velocity_m_s[i], quiet).sigma_rr_print_average_Pa
+                : std::vector<double>(ip.profile_points, 0.0));
           PatchModelParameters mpi = mp;
           mpi.base.target          = ip_iso.target;
-          iso_run                  = run_sequence(mpi, seq, n, v_yield, log);
+          iso_run = run_sequence(mpi, seq, n, v_yield, {cdir, "isotropic"}, ctx.restart_dir, log);
         }
 
       // 5. References after each impact.
       const std::size_t np = depth.size();
-      auto references = [&](const std::vector<std::vector<double>> &s,
+      auto references      = [&](const std::vector<std::vector<double>> &s,
                             std::vector<std::vector<double>> &avg,
                             std::vector<std::vector<double>> &sup) {
         std::vector<double> acc(np, 0.0), acc_sup(np, 0.0);
@@ -587,7 +744,7 @@ end
       if (!root)
         return 0;
 
-      const PatchProfiles &last = main_run.profiles.back();
+      const PatchProfiles &last           = main_run.profiles.back();
       const std::vector<double> mean_last = mean_in_plane(last);
       JsonObject j;
       j.add("target_material", ip.target.name)
@@ -610,13 +767,17 @@ end
         .add("wall_time_3d_s", main_run.wall)
         .add("wall_time_s", ctx.folder.elapsed_seconds());
       j.add("patch_vs_pipeline_average",
-            compare(depth, mean_last, avg.back(), "patch mean in-plane stress vs (1/N) sum of print-averaged sigma_rr"));
+            compare(depth,
+                    mean_last,
+                    avg.back(),
+                    "patch mean in-plane stress vs (1/N) sum of print-averaged sigma_rr"));
       j.add("patch_vs_print_superposition",
             compare(depth, mean_last, sup.back(), "patch mean in-plane stress vs print-disc superposition"));
       if (do_iso)
         {
           const std::vector<double> mean_iso = mean_in_plane(iso_run.profiles.back());
-          j.add("isotropic_vs_combined", compare(depth, mean_iso, mean_last, "isotropic patch vs combined patch"));
+          j.add("isotropic_vs_combined",
+                compare(depth, mean_iso, mean_last, "isotropic patch vs combined patch"));
           j.add("isotropic_patch_vs_pipeline_average",
                 compare(depth, mean_iso, avg_iso.back(), "isotropic patch vs its pipeline average"));
           j.add("isotropic_material", ip_iso.target.name);
@@ -637,26 +798,41 @@ end
         write_provenance(h5, ctx.provenance);
         h5.set_attribute("target_material", ip.target.name);
         h5.set_attribute("hardening_law", to_string(ip.target.law));
-        h5.set_attribute("axes", std::string("x, y in the surface (the averaging square |x|, |y| <= L/2), z up, "
-                                             "the surface at z = 0; depth = -z"));
+        h5.set_attribute("axes",
+                         std::string("x, y in the surface (the averaging square |x|, |y| <= L/2), z up, "
+                                     "the surface at z = 0; depth = -z"));
         h5.set_attribute("patch_size_m", L);
         h5.set_attribute("impact_square_m", S);
         h5.set_attribute("chamber_record", record);
-        h5.write("sequence/time_s", std::vector<double>(seq.time_s.begin(), seq.time_s.begin() + n), "s",
+        h5.write("sequence/time_s",
+                 std::vector<double>(seq.time_s.begin(), seq.time_s.begin() + n),
+                 "s",
                  "chamber time of each impact of the sequence");
-        h5.write("sequence/x_m", std::vector<double>(seq.x_m.begin(), seq.x_m.begin() + n), "m",
+        h5.write("sequence/x_m",
+                 std::vector<double>(seq.x_m.begin(), seq.x_m.begin() + n),
+                 "m",
                  "impact point x in the patch (mapped from the record)");
-        h5.write("sequence/y_m", std::vector<double>(seq.y_m.begin(), seq.y_m.begin() + n), "m",
+        h5.write("sequence/y_m",
+                 std::vector<double>(seq.y_m.begin(), seq.y_m.begin() + n),
+                 "m",
                  "impact point y in the patch (mapped from the record)");
         h5.write("sequence/normal_velocity_m_s",
                  std::vector<double>(seq.normal_velocity_m_s.begin(), seq.normal_velocity_m_s.begin() + n),
                  "m/s",
                  "normal impact velocity (the only velocity component used)");
-        h5.write("sequence/angle_deg", std::vector<double>(seq.angle_deg.begin(), seq.angle_deg.begin() + n), "deg",
+        h5.write("sequence/angle_deg",
+                 std::vector<double>(seq.angle_deg.begin(), seq.angle_deg.begin() + n),
+                 "deg",
                  "recorded incidence angle (not used: normal impacts)");
-        h5.write("sequence/print_diameter_m", print_d, "m",
-                 "print diameter of the axisymmetric model at the impact's velocity (0 below the yield onset)");
-        h5.write("sequence/painted_coverage", coverage, "1", "painted coverage of the averaging square after each impact");
+        h5.write(
+          "sequence/print_diameter_m",
+          print_d,
+          "m",
+          "print diameter of the axisymmetric model at the impact's velocity (0 below the yield onset)");
+        h5.write("sequence/painted_coverage",
+                 coverage,
+                 "1",
+                 "painted coverage of the averaging square after each impact");
         std::vector<double> rest, work, pd3, force;
         for (const auto &o : main_run.outcomes)
           {
@@ -665,9 +841,14 @@ end
             pd3.push_back(o.print_diameter_m);
             force.push_back(o.peak_force_N);
           }
-        h5.write("sequence/restitution_3d", rest, "1", "rebound / impact velocity in the patch model (0: elastic, skipped)");
+        h5.write("sequence/restitution_3d",
+                 rest,
+                 "1",
+                 "rebound / impact velocity in the patch model (0: elastic, skipped)");
         h5.write("sequence/plastic_work_3d_J", work, "J", "plastic work of each impact in the patch model");
-        h5.write("sequence/print_diameter_3d_m", pd3, "m",
+        h5.write("sequence/print_diameter_3d_m",
+                 pd3,
+                 "m",
                  "twice the largest distance of a contact node from the impact axis in the patch model");
         h5.write("sequence/peak_force_3d_N", force, "N", "peak contact force in the patch model");
         h5.write("depth_m", depth, "m", "depth below the original surface");
@@ -681,28 +862,56 @@ end
           std::vector<std::vector<double>> means;
           for (const auto &pr : r.profiles)
             means.push_back(mean_in_plane(pr));
-          h5.write_matrix(g + "/sigma_xx_Pa", rows(r, &PatchProfiles::sigma_xx_Pa), n, np, "Pa",
-                          "residual sigma_xx averaged over the averaging square, after each impact (rows) at each depth");
-          h5.write_matrix(g + "/sigma_yy_Pa", rows(r, &PatchProfiles::sigma_yy_Pa), n, np, "Pa",
-                          "residual sigma_yy averaged over the averaging square, after each impact");
-          h5.write_matrix(g + "/sigma_mean_Pa", flatten(means), n, np, "Pa",
-                          "(sigma_xx + sigma_yy)/2 averaged over the averaging square, after each impact");
-          h5.write_matrix(g + "/sigma_zz_Pa", rows(r, &PatchProfiles::sigma_zz_Pa), n, np, "Pa",
-                          "residual sigma_zz averaged over the averaging square, after each impact");
-          h5.write_matrix(g + "/peeq", rows(r, &PatchProfiles::peeq), n, np, "1",
-                          "equivalent plastic strain averaged over the averaging square, after each impact");
+          struct Field
+          {
+            const char *name;
+            std::vector<double> values;
+            const char *units, *what;
+          };
+          const Field fields[] = {
+            {"sigma_xx_Pa", rows(r, &PatchProfiles::sigma_xx_Pa), "Pa", "residual sigma_xx"},
+            {"sigma_yy_Pa", rows(r, &PatchProfiles::sigma_yy_Pa), "Pa", "residual sigma_yy"},
+            {"sigma_mean_Pa", flatten(means), "Pa", "(sigma_xx + sigma_yy)/2"},
+            {"sigma_zz_Pa", rows(r, &PatchProfiles::sigma_zz_Pa), "Pa", "residual sigma_zz"},
+            {"peeq", rows(r, &PatchProfiles::peeq), "1", "equivalent plastic strain"}};
+          for (const Field &f : fields)
+            h5.write_matrix(g + "/" + f.name,
+                            f.values,
+                            n,
+                            np,
+                            f.units,
+                            std::string(f.what) +
+                              " averaged over the averaging square, after each impact (rows) at each depth");
         };
         write_run("patch", main_run);
-        h5.write_matrix("single/sigma_rr_print_average_Pa", flatten(single), n, np, "Pa",
-                        "axisymmetric model: residual sigma_rr averaged over the print disc, each impact (rows)");
-        h5.write_matrix("single/pipeline_average_Pa", flatten(avg), n, np, "Pa",
-                        "the pipeline's average (1/k) sum_{i<=k} of the print-averaged profiles, after k impacts");
-        h5.write_matrix("single/print_superposition_Pa", flatten(sup), n, np, "Pa",
+        h5.write_matrix(
+          "single/sigma_rr_print_average_Pa",
+          flatten(single),
+          n,
+          np,
+          "Pa",
+          "axisymmetric model: residual sigma_rr averaged over the print disc, each impact (rows)");
+        h5.write_matrix(
+          "single/pipeline_average_Pa",
+          flatten(avg),
+          n,
+          np,
+          "Pa",
+          "the pipeline's average (1/k) sum_{i<=k} of the print-averaged profiles, after k impacts");
+        h5.write_matrix("single/print_superposition_Pa",
+                        flatten(sup),
+                        n,
+                        np,
+                        "Pa",
                         "(1/L^2) sum_{i<=k} |print disc i inside the square| x print-averaged profile i");
         if (do_iso)
           {
             write_run("isotropic/patch", iso_run);
-            h5.write_matrix("isotropic/single/pipeline_average_Pa", flatten(avg_iso), n, np, "Pa",
+            h5.write_matrix("isotropic/single/pipeline_average_Pa",
+                            flatten(avg_iso),
+                            n,
+                            np,
+                            "Pa",
                             "the pipeline's average with the isotropic counterpart, after k impacts");
             h5.write_string("isotropic/material", ip_iso.target.name, "isotropic-only counterpart material");
           }
@@ -716,18 +925,19 @@ end
                                   ctx.folder.path("plot.log") + "' 2>&1";
           const int rc = std::system(cmd.c_str());
           if (rc != 0)
-            ctx.folder.log("warning: plots not made (" + cmd + " returned " + std::to_string(rc) + "; see plot.log)");
+            ctx.folder.log("warning: plots not made (" + cmd + " returned " + std::to_string(rc) +
+                           "; see plot.log)");
         }
 
       const Metrics mp_ = metrics(depth, mean_last), ma = metrics(depth, avg.back());
       log("patch: after " + std::to_string(n) + " impacts (coverage " + fixed(cov) + "): patch peak " +
-          fixed(mp_.peak) + " Pa at " + fixed(mp_.depth) + " m, compressive depth " + fixed(mp_.compressive_depth) +
-          " m; pipeline average peak " + fixed(ma.peak) + " Pa at " + fixed(ma.depth) + " m, compressive depth " +
-          fixed(ma.compressive_depth) + " m");
+          fixed(mp_.peak) + " Pa at " + fixed(mp_.depth) + " m, compressive depth " +
+          fixed(mp_.compressive_depth) + " m; pipeline average peak " + fixed(ma.peak) + " Pa at " +
+          fixed(ma.depth) + " m, compressive depth " + fixed(ma.compressive_depth) + " m");
       if (ctx.test_output)
         {
-          std::cout << "impacts " << n << "\npainted_coverage " << fixed(cov) << "\npatch_peak_Pa " << fixed(mp_.peak)
-                    << "\npipeline_average_peak_Pa " << fixed(ma.peak) << '\n';
+          std::cout << "impacts " << n << "\npainted_coverage " << fixed(cov) << "\npatch_peak_Pa "
+                    << fixed(mp_.peak) << "\npipeline_average_peak_Pa " << fixed(ma.peak) << '\n';
           std::cout.flush();
         }
       return 0;
@@ -741,9 +951,11 @@ end
     s.summary = "a square patch struck by the chamber's impacts in time order: the patch-averaged residual "
                 "stress against the pipeline's single-impact average (deal.II 3D, p4est, MPI)";
     s.description =
-      "Takes the impacts of a chamber record in time order, maps them into a square patch, and strikes one 3D "
+      "Takes the impacts of a chamber record in time order, maps them into a square patch, and strikes one "
+      "3D "
       "elastoplastic target (J2, history carried from impact to impact, frictionless active-set contact, the "
-      "shot's motion through loading and rebound, normal velocity only) with them until a painted coverage or "
+      "shot's motion through loading and rebound, normal velocity only) with them until a painted coverage "
+      "or "
       "a number of impacts. Writes the patch-averaged residual stress profiles after each impact beside the "
       "pipeline's average of the same impacts' single-impact profiles (axisymmetric model), and the "
       "isotropic-only counterpart's run: patch.h5, summary.json, patch.png. Runs under mpirun -np K. See "

@@ -38,8 +38,12 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
 #include <limits>
 #include <map>
+#include <type_traits>
 
 #include "common/errors.h"
 #include "impact_fe/j2_plasticity.h"
@@ -112,7 +116,7 @@ namespace usp::impact_fe::patch
     std::vector<PlasticState> history, trial;
     std::vector<Tensor2> stress_history, stress_trial;
     std::vector<double> qp_weight;
-    double F_normal = 0;
+    double F_normal       = 0;
     int linear_iterations = 0;
     double time_assembly = 0, time_solve = 0;
     // The AMG hierarchy is built at the first Newton iteration of a step
@@ -160,10 +164,9 @@ namespace usp::impact_fe::patch
   {
     // 2 x 2 x 1 coarse cubes of edge B = h 2^K, refined K times where a
     // cell lies within 'transition layers' of its own size of the fine box.
-    const int K = std::max(
-      1, int(std::ceil(std::log2(p.block_half_width_m / p.cell_size_m) - 1e-9)));
-    h = p.cell_size_m;
-    B = h * std::pow(2.0, K);
+    const int K = std::max(1, int(std::ceil(std::log2(p.block_half_width_m / p.cell_size_m) - 1e-9)));
+    h           = p.cell_size_m;
+    B           = h * std::pow(2.0, K);
     const Point<dim> lo(-p.fine_half_width_m, -p.fine_half_width_m, -p.fine_depth_m),
       hi(p.fine_half_width_m, p.fine_half_width_m, 0);
     GridGenerator::subdivided_hyper_rectangle(
@@ -209,7 +212,8 @@ namespace usp::impact_fe::patch
     DoFTools::extract_constant_modes(dof_handler, ComponentMask(), constant_modes);
 
     std::map<types::global_dof_index, double> bv;
-    VectorTools::interpolate_boundary_values(mapping, dof_handler, bottom_id, Functions::ZeroFunction<dim>(dim), bv);
+    VectorTools::interpolate_boundary_values(
+      mapping, dof_handler, bottom_id, Functions::ZeroFunction<dim>(dim), bv);
     for (const auto &kv : bv)
       if (owned.is_element(kv.first) && !hanging.is_constrained(kv.first))
         dirichlet[kv.first] = 0;
@@ -230,7 +234,8 @@ namespace usp::impact_fe::patch
                   {
                     SurfaceNode n{fdofs[i], support.at(fdofs[i]), owned.is_element(fdofs[i])};
                     if (std::abs(n.x[0]) <= p.fine_half_width_m * (1 + 1e-9) &&
-                        std::abs(n.x[1]) <= p.fine_half_width_m * (1 + 1e-9) && !hanging.is_constrained(fdofs[i]))
+                        std::abs(n.x[1]) <= p.fine_half_width_m * (1 + 1e-9) &&
+                        !hanging.is_constrained(fdofs[i]))
                       nodes[fdofs[i]] = n;
                   }
             }
@@ -253,7 +258,8 @@ namespace usp::impact_fe::patch
     force_scale        = 1e-6 * b.effective_modulus() * a_ref * a_ref;
   }
 
-  Tensor2 PatchModel::Impl::stress(const Tensor2 &eps, std::size_t k, double dt, Tensor4 &tangent, bool &failed)
+  Tensor2
+    PatchModel::Impl::stress(const Tensor2 &eps, std::size_t k, double dt, Tensor4 &tangent, bool &failed)
   {
     try
       {
@@ -273,7 +279,8 @@ namespace usp::impact_fe::patch
             {
               Tensor2 e = eps;
               e[kk][l] += dh; // symmetric: moves eps_kl and eps_lk together
-              const Tensor2 ds     = (material.project_to_yield_surface(e, history[k], dt, tmp, nullptr) - sigma) / dh;
+              const Tensor2 ds =
+                (material.project_to_yield_surface(e, history[k], dt, tmp, nullptr) - sigma) / dh;
               const double factor = kk == l ? 1.0 : 0.5;
               for (unsigned int i = 0; i < 3; ++i)
                 for (unsigned int j = i; j < 3; ++j)
@@ -400,10 +407,10 @@ namespace usp::impact_fe::patch
         for (std::size_t i = 0; i < surface.size(); ++i)
           if (surface[i].owned && active[i])
             {
-              const double gap          = sphere_z(surface[i].x, delta) - u(surface[i].dof_z);
-              fixed[surface[i].dof_z]   = gap;
-              gap_error                 = std::max(gap_error, std::abs(gap));
-              const double P            = -f_int(surface[i].dof_z);
+              const double gap        = sphere_z(surface[i].x, delta) - u(surface[i].dof_z);
+              fixed[surface[i].dof_z] = gap;
+              gap_error               = std::max(gap_error, std::abs(gap));
+              const double P          = -f_int(surface[i].dof_z);
               reference += std::abs(P);
               Fn += P;
             }
@@ -447,7 +454,7 @@ namespace usp::impact_fe::patch
             data.smoother_sweeps       = 2;
             data.aggregation_threshold = 0.02;
             data.constant_modes        = constant_modes;
-            amg = std::make_unique<TrilinosWrappers::PreconditionAMG>();
+            amg                        = std::make_unique<TrilinosWrappers::PreconditionAMG>();
             amg->initialize(system_matrix, data);
           }
         SolverControl control(3000, std::max(p.linear_tolerance * rhs.l2_norm(), 1e-300));
@@ -510,7 +517,7 @@ namespace usp::impact_fe::patch
     for (std::size_t i = 0; i < surface.size(); ++i)
       if (surface[i].owned)
         g0 = std::min(g0, sphere_z(surface[i].x, 0) - u(surface[i].dof_z));
-    g0                 = Utilities::MPI::min(g0, comm);
+    g0                  = Utilities::MPI::min(g0, comm);
     const double delta0 = g0; // sphere_z(delta0) touches the highest point below the shot
 
     const double t_est   = estimated_contact_time(b, v0);
@@ -616,7 +623,8 @@ namespace usp::impact_fe::patch
     res.max_peeq          = Utilities::MPI::max(max_peeq, comm);
     res.linear_iterations = linear_iterations;
     res.wall_time_s =
-      Utilities::MPI::max(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), comm);
+      Utilities::MPI::max(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                          comm);
     log(format("  impact at (%.4g, %.4g) m, %.4g m/s: restitution %.4f, peak force %.4g N, ",
                x,
                y,
@@ -649,16 +657,16 @@ namespace usp::impact_fe::patch
       out.depth_m[i] = b.profile_depth_m * i / (np - 1);
     constexpr int nf = 4; // xx, yy, zz, peeq
     std::vector<double> sum(np * nf, 0.0);
-    const double half = 0.5 * p.patch_size_m;
+    const double half     = 0.5 * p.patch_size_m;
     const unsigned int nq = quadrature.size();
     // Gauss points of QGauss<3>(2) in deal.II's order: x fastest.
     const double gp[2] = {0.5 - 0.5 / std::sqrt(3.0), 0.5 + 0.5 / std::sqrt(3.0)};
     for (const auto &cell : triangulation.active_cell_iterators())
       if (cell->is_locally_owned())
         {
-          const auto bb    = cell->bounding_box().get_boundary_points();
-          const double x0  = std::max(bb.first[0], -half), x1 = std::min(bb.second[0], half);
-          const double y0  = std::max(bb.first[1], -half), y1 = std::min(bb.second[1], half);
+          const auto bb   = cell->bounding_box().get_boundary_points();
+          const double x0 = std::max(bb.first[0], -half), x1 = std::min(bb.second[0], half);
+          const double y0 = std::max(bb.first[1], -half), y1 = std::min(bb.second[1], half);
           if (!(x1 > x0 && y1 > y0))
             continue;
           const double z0 = bb.first[2], z1 = bb.second[2], hx = bb.second[0] - bb.first[0],
@@ -680,7 +688,7 @@ namespace usp::impact_fe::patch
                 for (int c = 0; c < 2; ++c)
                   {
                     const double xs = x0 + (x1 - x0) * gp[a], ys = y0 + (y1 - y0) * gp[c];
-                    const double w  = 0.25 * (x1 - x0) * (y1 - y0);
+                    const double w = 0.25 * (x1 - x0) * (y1 - y0);
                     double lx[2], ly[2];
                     gauss_lagrange((xs - bb.first[0]) / hx, lx);
                     gauss_lagrange((ys - bb.first[1]) / hy, ly);
@@ -749,11 +757,16 @@ namespace usp::impact_fe::patch
                 for (int qy = 0; qy < 2; ++qy)
                   for (int qx = 0; qx < 2; ++qx)
                     {
-                      const std::size_t q = k0 + qx + 2 * qy + 4 * qz;
-                      const double phi    = l[0][qx] * l[1][qy] * l[2][qz];
-                      const Tensor2 &s    = stress_history[q];
-                      const double vals[7] = {
-                        s[0][0], s[1][1], s[2][2], s[0][1], s[0][2], s[1][2], history[q].equivalent_plastic_strain};
+                      const std::size_t q  = k0 + qx + 2 * qy + 4 * qz;
+                      const double phi     = l[0][qx] * l[1][qy] * l[2][qz];
+                      const Tensor2 &s     = stress_history[q];
+                      const double vals[7] = {s[0][0],
+                                              s[1][1],
+                                              s[2][2],
+                                              s[0][1],
+                                              s[0][2],
+                                              s[1][2],
+                                              history[q].equivalent_plastic_strain};
                       for (int f = 0; f < 7; ++f)
                         sum[k * 7 + f] += phi * vals[f];
                     }
@@ -772,15 +785,18 @@ namespace usp::impact_fe::patch
     return out;
   }
 
-  PatchModel::PatchModel(const PatchModelParameters &p, MPI_Comm comm, std::function<void(const std::string &)> log)
+  PatchModel::PatchModel(const PatchModelParameters &p,
+                         MPI_Comm comm,
+                         std::function<void(const std::string &)> log)
       : impl(std::make_unique<Impl>(p, comm, std::move(log)))
   {
-    impl->log(format("patch mesh: %.0f cells, %.0f dofs, %.0f contact nodes, cell %.4g m, block half width %.4g m",
-                     double(n_cells()),
-                     double(n_dofs()),
-                     double(impl->n_surface_global),
-                     impl->h,
-                     impl->B));
+    impl->log(
+      format("patch mesh: %.0f cells, %.0f dofs, %.0f contact nodes, cell %.4g m, block half width %.4g m",
+             double(n_cells()),
+             double(n_dofs()),
+             double(impl->n_surface_global),
+             impl->h,
+             impl->B));
   }
   PatchModel::~PatchModel() = default;
   ImpactOutcome PatchModel::impact(double x, double y, double v)
@@ -791,7 +807,8 @@ namespace usp::impact_fe::patch
   {
     return impl->patch_average();
   }
-  std::vector<std::array<double, 7>> PatchModel::sample(const std::vector<std::array<double, 3>> &points) const
+  std::vector<std::array<double, 7>>
+    PatchModel::sample(const std::vector<std::array<double, 3>> &points) const
   {
     return impl->sample(points);
   }
@@ -819,11 +836,89 @@ namespace usp::impact_fe::patch
         for (int l = 0; l < nt; ++l, ++k)
           {
             const double th = 2 * M_PI * l / nt, c = std::cos(th), s = std::sin(th);
-            const double w  = 2 * gr.point(j)[0] * gr.weight(j) / nt; // (2 r dr / A^2)(dth / 2pi)
+            const double w = 2 * gr.point(j)[0] * gr.weight(j) / nt; // (2 r dr / A^2)(dth / 2pi)
             out[i] += w * (v[k][0] * c * c + v[k][1] * s * s + 2 * v[k][3] * s * c);
           }
     return out;
   }
+  namespace
+  {
+    // The state file: a header that identifies the mesh and the partition,
+    // then the owned displacement values and the quadrature-point arrays.
+    struct StateHeader
+    {
+      char magic[8]        = {'U', 'S', 'P', 'P', 'A', 'T', 'C', '1'};
+      std::int64_t n_ranks = 0, rank = 0, n_dofs = 0, n_owned = 0, n_quadrature = 0;
+    };
+    static_assert(std::is_trivially_copyable_v<PlasticState> && std::is_trivially_copyable_v<Tensor2>,
+                  "the state is written as raw bytes");
+  } // namespace
+
+  void PatchModel::save_state(const std::string &file) const
+  {
+    const Impl &m = *impl;
+    StateHeader h;
+    h.n_ranks      = Utilities::MPI::n_mpi_processes(m.comm);
+    h.rank         = Utilities::MPI::this_mpi_process(m.comm);
+    h.n_dofs       = m.dof_handler.n_dofs();
+    h.n_owned      = m.owned.n_elements();
+    h.n_quadrature = m.history.size();
+    std::vector<double> u(h.n_owned);
+    std::size_t k = 0;
+    for (const auto i : m.owned)
+      u[k++] = m.u_owned[i];
+    const std::string tmp = file + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      out.write(reinterpret_cast<const char *>(&h), sizeof(h));
+      out.write(reinterpret_cast<const char *>(u.data()), u.size() * sizeof(double));
+      out.write(reinterpret_cast<const char *>(m.history.data()), m.history.size() * sizeof(PlasticState));
+      out.write(reinterpret_cast<const char *>(m.stress_history.data()),
+                m.stress_history.size() * sizeof(Tensor2));
+      out.flush();
+      if (!out)
+        throw InputError("patch checkpoint: cannot write " + tmp);
+    }
+    if (std::rename(tmp.c_str(), file.c_str()) != 0)
+      throw InputError("patch checkpoint: cannot rename " + tmp + " to " + file);
+  }
+
+  void PatchModel::load_state(const std::string &file)
+  {
+    Impl &m = *impl;
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+      throw InputError("patch restart: cannot read the state file " + file);
+    StateHeader h, expected;
+    expected.n_ranks      = Utilities::MPI::n_mpi_processes(m.comm);
+    expected.rank         = Utilities::MPI::this_mpi_process(m.comm);
+    expected.n_dofs       = m.dof_handler.n_dofs();
+    expected.n_owned      = m.owned.n_elements();
+    expected.n_quadrature = m.history.size();
+    in.read(reinterpret_cast<char *>(&h), sizeof(h));
+    if (!in || std::string(h.magic, 8) != std::string(expected.magic, 8))
+      throw InputError("patch restart: " + file + " is not a patch state file");
+    if (h.n_ranks != expected.n_ranks || h.rank != expected.rank || h.n_dofs != expected.n_dofs ||
+        h.n_owned != expected.n_owned || h.n_quadrature != expected.n_quadrature)
+      throw InputError("patch restart: " + file + " was written on " + std::to_string(h.n_ranks) +
+                       " ranks with " + std::to_string(h.n_dofs) + " dofs; this run has " +
+                       std::to_string(expected.n_ranks) + " ranks and " + std::to_string(expected.n_dofs) +
+                       " dofs (restart with the same parameters and number of ranks)");
+    std::vector<double> u(h.n_owned);
+    in.read(reinterpret_cast<char *>(u.data()), u.size() * sizeof(double));
+    in.read(reinterpret_cast<char *>(m.history.data()), m.history.size() * sizeof(PlasticState));
+    in.read(reinterpret_cast<char *>(m.stress_history.data()), m.stress_history.size() * sizeof(Tensor2));
+    if (!in)
+      throw InputError("patch restart: " + file + " is truncated");
+    std::size_t k = 0;
+    for (const auto i : m.owned)
+      m.u_owned[i] = u[k++];
+    m.u_owned.compress(VectorOperation::insert);
+    m.u            = m.u_owned;
+    m.trial        = m.history;
+    m.stress_trial = m.stress_history;
+  }
+
   long long PatchModel::n_dofs() const
   {
     return impl->dof_handler.n_dofs();

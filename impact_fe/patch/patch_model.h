@@ -42,14 +42,14 @@ namespace usp::impact_fe::patch
     /// Shot, target material, Newton tolerance and limits, profile depth
     /// and points (the Impact section's entries).
     ImpactParameters base;
-    double patch_size_m          = 0; // L: the averaging square |x|, |y| <= L/2
-    double fine_half_width_m     = 0; // uniform cells for |x|, |y| below this
-    double fine_depth_m          = 0; // and depths below this
-    double cell_size_m           = 0; // h: edge of the uniform cells
-    double block_half_width_m    = 0; // B (at least; rounded up to h 2^K)
-    int transition_layers        = 2; // cells of each size around the finer zone
-    int steps_per_contact_time   = 20;
-    double linear_tolerance      = 1e-8; // GMRES, relative to the right-hand side
+    double patch_size_m        = 0; // L: the averaging square |x|, |y| <= L/2
+    double fine_half_width_m   = 0; // uniform cells for |x|, |y| below this
+    double fine_depth_m        = 0; // and depths below this
+    double cell_size_m         = 0; // h: edge of the uniform cells
+    double block_half_width_m  = 0; // B (at least; rounded up to h 2^K)
+    int transition_layers      = 2; // cells of each size around the finer zone
+    int steps_per_contact_time = 20;
+    double linear_tolerance    = 1e-8; // GMRES, relative to the right-hand side
   };
 
   /// What one impact of the sequence did.
@@ -72,7 +72,9 @@ namespace usp::impact_fe::patch
   public:
     /// Builds the mesh and the system on COMM. LOG gets one line per event
     /// (lines starting "  step" are per-step detail).
-    PatchModel(const PatchModelParameters &p, MPI_Comm comm, std::function<void(const std::string &)> log = {});
+    PatchModel(const PatchModelParameters &p,
+               MPI_Comm comm,
+               std::function<void(const std::string &)> log = {});
     ~PatchModel();
     PatchModel(const PatchModel &)            = delete;
     PatchModel &operator=(const PatchModel &) = delete;
@@ -94,6 +96,17 @@ namespace usp::impact_fe::patch
     /// over the disc of radius A at each depth of the profile grid (the
     /// single-impact models' print average), on every rank.
     std::vector<double> disc_average_sigma_rr(double x, double y, double radius) const;
+
+    /// Writes this rank's part of the state carried from impact to impact
+    /// (displacement, plastic history and stresses at the quadrature points)
+    /// to FILE, binary, through FILE.tmp renamed at the end (a kill never
+    /// leaves a half-written FILE). Every rank writes its own file: pass a
+    /// rank-specific name. Collective only in that all ranks must call it.
+    void save_state(const std::string &file) const;
+    /// Reads what save_state wrote for this rank on the same mesh and the
+    /// same number of ranks; throws InputError naming FILE if it does not
+    /// fit (other ranks, another mesh, a truncated file).
+    void load_state(const std::string &file);
 
     long long n_dofs() const;
     long long n_cells() const;

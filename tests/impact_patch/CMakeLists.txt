@@ -4,7 +4,8 @@ add_executable(test_impact_patch test_impact_patch.cc)
 target_link_libraries(test_impact_patch PRIVATE usp_impact_patch GTest::gtest)
 usp_deal_ii_target(test_impact_patch)
 target_compile_options(test_impact_patch PRIVATE ${USP_WARNINGS})
-foreach(_t OneImpactMatchesAxisymmetric SecondImpactAtSamePointDoesLessPlasticWork)
+foreach(_t OneImpactMatchesAxisymmetric SecondImpactAtSamePointDoesLessPlasticWork
+           RestartedSequenceMatchesUninterrupted)
   add_test(NAME impact_patch.${_t} COMMAND test_impact_patch --gtest_filter=ImpactPatch.${_t})
   set_tests_properties(impact_patch.${_t} PROPERTIES LABELS physics TIMEOUT 600)
 endforeach()
@@ -12,3 +13,9 @@ foreach(_t IsotropicCounterpartHasTheSameMonotonicCurve SequenceMappingAndBadInp
   add_test(NAME impact_patch.${_t} COMMAND test_impact_patch --gtest_filter=ImpactPatch.${_t})
   set_tests_properties(impact_patch.${_t} PROPERTIES LABELS unit TIMEOUT 120)
 endforeach()
+# Killed after its first impact and restarted: the same summary as the
+# uninterrupted run; a restart on another mesh is refused.
+add_test(NAME impact_patch.restart
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_patch_restart.sh $<TARGET_FILE:usp>
+    ${CMAKE_SOURCE_DIR}/inputs/chamber ${CMAKE_CURRENT_BINARY_DIR}/restart)
+set_tests_properties(impact_patch.restart PROPERTIES LABELS regression TIMEOUT 900)

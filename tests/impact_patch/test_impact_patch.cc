@@ -60,17 +60,30 @@ TEST(ImpactPatch, OneImpactMatchesAxisymmetric)
   PatchModel model(model_parameters(ip, a, 3), MPI_COMM_WORLD);
   const ImpactOutcome o        = model.impact(0, 0, v);
   const std::vector<double> rr = model.disc_average_sigma_rr(0, 0, a);
-  const auto m3 = usp::coupling::profile_metrics(axi.depth_m, rr);
-  const auto ma = usp::coupling::profile_metrics(axi.depth_m, axi.sigma_rr_print_average_Pa);
+  const auto m3                = usp::coupling::profile_metrics(axi.depth_m, rr);
+  const auto ma                = usp::coupling::profile_metrics(axi.depth_m, axi.sigma_rr_print_average_Pa);
   const double peak_err  = std::abs(m3.peak_stress_Pa - ma.peak_stress_Pa) / std::abs(ma.peak_stress_Pa);
   const double depth_err = std::abs(m3.compressive_depth_m - ma.compressive_depth_m) / ma.compressive_depth_m;
   const double rest_err  = std::abs(o.restitution - axi.restitution) / axi.restitution;
   std::printf("one impact, %g m/s: patch peak %.4g Pa at %.4g m, compressive depth %.4g m, restitution %.4f, "
               "print %.4g m; axisymmetric %.4g Pa at %.4g m, %.4g m, %.4f, %.4g m; peak %.3f %%, compressive "
               "depth %.3f %%, restitution %.3f %% (%lld dofs, %.1f s)\n",
-              v, m3.peak_stress_Pa, m3.depth_of_peak_m, m3.compressive_depth_m, o.restitution, o.print_diameter_m,
-              ma.peak_stress_Pa, ma.depth_of_peak_m, ma.compressive_depth_m, axi.restitution, axi.print_diameter_m,
-              100 * peak_err, 100 * depth_err, 100 * rest_err, model.n_dofs(), o.wall_time_s);
+              v,
+              m3.peak_stress_Pa,
+              m3.depth_of_peak_m,
+              m3.compressive_depth_m,
+              o.restitution,
+              o.print_diameter_m,
+              ma.peak_stress_Pa,
+              ma.depth_of_peak_m,
+              ma.compressive_depth_m,
+              axi.restitution,
+              axi.print_diameter_m,
+              100 * peak_err,
+              100 * depth_err,
+              100 * rest_err,
+              model.n_dofs(),
+              o.wall_time_s);
   // Tolerances from the measured differences at 3 cells per contact radius
   // (docs/theory_patch.md): peak +36.1 %, compressive depth 2.3 %,
   // restitution 0.9 %. The peak is a local value that Q1 hexahedra this
@@ -93,10 +106,15 @@ TEST(ImpactPatch, SecondImpactAtSamePointDoesLessPlasticWork)
   PatchModel model(model_parameters(ip, a, 3), MPI_COMM_WORLD);
   const ImpactOutcome o1 = model.impact(0, 0, v);
   const ImpactOutcome o2 = model.impact(0, 0, v);
-  std::printf("same point twice at %g m/s: plastic work %.4g J then %.4g J (ratio %.3f), restitution %.4f then "
-              "%.4f\n",
-              v, o1.plastic_work_J, o2.plastic_work_J, o2.plastic_work_J / o1.plastic_work_J, o1.restitution,
-              o2.restitution);
+  std::printf(
+    "same point twice at %g m/s: plastic work %.4g J then %.4g J (ratio %.3f), restitution %.4f then "
+    "%.4f\n",
+    v,
+    o1.plastic_work_J,
+    o2.plastic_work_J,
+    o2.plastic_work_J / o1.plastic_work_J,
+    o1.restitution,
+    o2.restitution);
   // Measured (3 cells/a, Al 2024-T351 Johnson-Cook): work ratio 0.731,
   // restitution 0.593 then 0.728. Bounds: clearly less work, clearly more
   // elastic rebound (a model that forgot the history gives ratio 1 and the
@@ -106,18 +124,75 @@ TEST(ImpactPatch, SecondImpactAtSamePointDoesLessPlasticWork)
   EXPECT_GT(o2.restitution, o1.restitution + 0.05);
 }
 
+// A run stopped after its first impact and restarted from the state file
+// (PatchModel::save_state / load_state, what `usp patch --restart` uses)
+// gives the uninterrupted run's second impact and patch profile; a state
+// file of another mesh is refused with an InputError.
+TEST(ImpactPatch, RestartedSequenceMatchesUninterrupted)
+{
+  const ImpactParameters ip = impact_parameters();
+  const double v            = 3.0;
+  const double a            = 0.5 * simulate_impact(ip, v).print_diameter_m;
+  PatchModelParameters mp   = model_parameters(ip, a, 2, 12);
+  mp.steps_per_contact_time = 10;
+  const std::string file =
+    "restart_test.rank" + std::to_string(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD)) + ".state";
+  ImpactOutcome o2;
+  PatchProfiles whole;
+  {
+    PatchModel model(mp, MPI_COMM_WORLD);
+    model.impact(0, 0, v);
+    model.save_state(file);
+    o2    = model.impact(0.6 * a, 0.2 * a, v);
+    whole = model.patch_average();
+  }
+  PatchModel resumed(mp, MPI_COMM_WORLD);
+  resumed.load_state(file);
+  const ImpactOutcome r2    = resumed.impact(0.6 * a, 0.2 * a, v);
+  const PatchProfiles again = resumed.patch_average();
+  double peak = 0, diff = 0;
+  for (std::size_t i = 0; i < whole.sigma_xx_Pa.size(); ++i)
+    {
+      peak = std::max(peak, std::abs(whole.sigma_xx_Pa[i]));
+      diff = std::max({diff,
+                       std::abs(whole.sigma_xx_Pa[i] - again.sigma_xx_Pa[i]),
+                       std::abs(whole.sigma_yy_Pa[i] - again.sigma_yy_Pa[i])});
+    }
+  std::printf(
+    "restart after impact 1: second impact restitution %.10f / %.10f, %d / %d Newton iterations; largest "
+    "profile difference %.3g Pa of a %.4g Pa peak\n",
+    o2.restitution,
+    r2.restitution,
+    o2.newton_iterations,
+    r2.newton_iterations,
+    diff,
+    peak);
+  // The restart carries the whole state, so the same operations run on the
+  // same numbers: equal to round-off (a state without the plastic history
+  // or the displacement changes the second impact by per cents).
+  EXPECT_GT(peak, 1e7);
+  EXPECT_LE(diff, 1e-9 * peak);
+  EXPECT_NEAR(r2.restitution, o2.restitution, 1e-10);
+  EXPECT_EQ(r2.newton_iterations, o2.newton_iterations);
+
+  PatchModel other(model_parameters(ip, a, 3, 12), MPI_COMM_WORLD);
+  EXPECT_THROW(other.load_state(file), usp::InputError);
+  EXPECT_THROW(other.load_state(file + ".missing"), usp::InputError);
+  std::remove(file.c_str());
+}
+
 // The isotropic counterpart has the same monotonic uniaxial curve: with
 // b = gamma_k, sigma_y(p) + X(p) of the combined law equals the Voce law.
 TEST(ImpactPatch, IsotropicCounterpartHasTheSameMonotonicCurve)
 {
   TargetMaterial m;
-  m.name                 = "custom";
-  m.law                  = HardeningLaw::armstrong_frederick;
-  m.yield_stress_Pa      = 345e6;
-  m.voce_saturation_Pa   = 122.5e6;
-  m.voce_rate            = 15;
-  m.kinematic_modulus_Pa = 1.8375e9;
-  m.dynamic_recovery     = 15;
+  m.name                   = "custom";
+  m.law                    = HardeningLaw::armstrong_frederick;
+  m.yield_stress_Pa        = 345e6;
+  m.voce_saturation_Pa     = 122.5e6;
+  m.voce_rate              = 15;
+  m.kinematic_modulus_Pa   = 1.8375e9;
+  m.dynamic_recovery       = 15;
   const TargetMaterial iso = isotropic_counterpart(m);
   EXPECT_EQ(iso.law, HardeningLaw::voce);
   // Uniaxial strain-controlled path of both through the return map.
@@ -167,8 +242,8 @@ TEST(ImpactPatch, SequenceMappingAndBadInput)
     h5.write("impacts/angle", std::vector<double>{0, 10, 20, 30}, "deg", "a");
     h5.close();
   }
-  const double S        = 1e-3;
-  const Sequence s      = read_sequence(path, Placement::modulo, S, 7);
+  const double S   = 1e-3;
+  const Sequence s = read_sequence(path, Placement::modulo, S, 7);
   ASSERT_EQ(s.time_s.size(), 3u);
   EXPECT_DOUBLE_EQ(s.time_s[0], 0.1);
   EXPECT_DOUBLE_EQ(s.normal_velocity_m_s[0], 3.0);
@@ -181,16 +256,18 @@ TEST(ImpactPatch, SequenceMappingAndBadInput)
       EXPECT_LT(s.y_m[i], 0.5 * S);
     }
   // the same seed, the same mapping; another seed, another offset
-  const Sequence s2 = read_sequence(path, Placement::modulo, S, 7), s3 = read_sequence(path, Placement::modulo, S, 8);
+  const Sequence s2 = read_sequence(path, Placement::modulo, S, 7),
+                 s3 = read_sequence(path, Placement::modulo, S, 8);
   EXPECT_EQ(s.x_m, s2.x_m);
   EXPECT_NE(s.x_m, s3.x_m);
-  EXPECT_THROW(read_sequence(path, Placement::sub_square, 0.02, 1), usp::InputError); // larger than the sample
+  EXPECT_THROW(read_sequence(path, Placement::sub_square, 0.02, 1),
+               usp::InputError); // larger than the sample
   EXPECT_THROW(read_sequence("no_such_file.h5", Placement::modulo, S, 1), usp::InputError);
 
   dealii::ParameterHandler prm;
   declare_patch_parameters(prm);
-  EXPECT_THROW(usp::set_parameter(prm, "Patch/Patch size=0.1"), usp::InputError);        // below 0.5
-  EXPECT_THROW(usp::set_parameter(prm, "Patch/Placement=random"), usp::InputError);      // not a choice
+  EXPECT_THROW(usp::set_parameter(prm, "Patch/Patch size=0.1"), usp::InputError);   // below 0.5
+  EXPECT_THROW(usp::set_parameter(prm, "Patch/Placement=random"), usp::InputError); // not a choice
   usp::set_parameter(prm, "Patch/Chamber record=no_such_file.h5");
   EXPECT_THROW(parse_patch_parameters(prm), usp::InputError);
   usp::set_parameter(prm, "Patch/Chamber record=" + path);

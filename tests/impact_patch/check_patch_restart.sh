@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# usp patch killed (SIGKILL) right after its first impact's checkpoint, then
+# restarted with --restart: the restarted run must take that impact from the
+# checkpoint, compute only the rest, and give the uninterrupted run's
+# summary.json to the last digit (wall times aside). A bad restart (another
+# mesh) must fail with exit code 2 and name the checkpoint.
+# Usage: check_patch_restart.sh USP SCENE_DIR OUT
+set -u
+usp=$1 scenes=$2 out=$3
+args=(--set "Patch/Cells per contact radius=2" --set "Patch/Isotropic comparison=false"
+      --set "Patch/Steps per contact time=10" --set "Patch/Block size=12" --set "Patch/Plots=false"
+      --set "Impact/Mesh/Cells per contact radius=4" --set "Impact/Mesh/Finite element degree=1"
+      --set "Patch/Chamber scene=$scenes/test_small.prm" --set "Patch/Maximum impacts=2" --quiet)
+fail() { echo "FAIL: $*"; exit 1; }
+rm -rf "$out"; mkdir -p "$out"
+"$usp" patch "${args[@]}" -o "$out/whole" || fail "the uninterrupted run failed"
+
+"$usp" patch "${args[@]}" -o "$out/killed" &
+pid=$!
+for _ in $(seq 1 3000); do
+  [ -f "$out/killed/checkpoint/combined.sequence" ] && break
+  kill -0 $pid 2>/dev/null || break
+  sleep 0.05
+done
+kill -9 $pid 2>/dev/null || fail "the run ended before it could be killed after its first impact"
+wait $pid 2>/dev/null
+[ -f "$out/killed/summary.json" ] && fail "the killed run wrote its summary"
+[ -f "$out/killed/checkpoint/combined.sequence" ] || fail "no checkpoint after the first impact"
+
+"$usp" patch "${args[@]}" -o "$out/restarted" --restart "$out/killed" || fail "the restart failed"
+grep -q "combined: 1 of 2 impacts taken from" "$out/restarted/log.txt" || fail "the restart did not take impact 1 from the checkpoint"
+grep -q "patch: impact 1 of 2" "$out/restarted/log.txt" && fail "the restart recomputed impact 1"
+grep -q "patch: impact 2 of 2" "$out/restarted/log.txt" || fail "the restart did not compute impact 2"
+diff <(grep -v -e wall_time -e chamber_record "$out/whole/summary.json") \
+     <(grep -v -e wall_time -e chamber_record "$out/restarted/summary.json") \
+  || fail "the restarted run's summary differs from the uninterrupted one"
+
+"$usp" patch "${args[@]}" --set "Patch/Cells per contact radius=3" -o "$out/wrong" --restart "$out/killed" \
+  2> "$out/wrong.stderr"
+rc=$?
+[ $rc -eq 2 ] || fail "a restart on another mesh exited with $rc, not 2"
+grep -q "combined.sequence" "$out/wrong.stderr" || fail "the error does not name the checkpoint: $(cat "$out/wrong.stderr")"
+echo "patch restart: killed after impact 1, resumed, summary identical to the uninterrupted run"
