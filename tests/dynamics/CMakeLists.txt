@@ -11,4 +11,11 @@ if(TARGET usp)
       -DOUT=${CMAKE_CURRENT_BINARY_DIR}/regression/chamber_restart
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.cmake)
   set_tests_properties(regression.chamber_restart PROPERTIES LABELS regression TIMEOUT 300)
+  # Output/Record all events through `usp chamber`: the record agrees with
+  # the run's counters and with the impact record (check_event_record.py).
+  add_test(NAME regression.chamber_event_record
+    COMMAND bash -c "rm -rf \"$1\" && \"$0\" chamber \"$2\" --set 'Output/Record all events=true' -o \"$1\" --quiet && /usr/bin/python3 \"$3\" \"$1\""
+      $<TARGET_FILE:usp> ${CMAKE_CURRENT_BINARY_DIR}/regression/chamber_event_record
+      ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm ${CMAKE_CURRENT_SOURCE_DIR}/check_event_record.py)
+  set_tests_properties(regression.chamber_event_record PROPERTIES LABELS regression TIMEOUT 300)
 endif()
