@@ -19,3 +19,8 @@ add_test(NAME impact_patch.restart
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_patch_restart.sh $<TARGET_FILE:usp>
     ${CMAKE_SOURCE_DIR}/inputs/chamber ${CMAKE_CURRENT_BINARY_DIR}/restart)
 set_tests_properties(impact_patch.restart PROPERTIES LABELS regression TIMEOUT 900)
+# The patch on 2 ranks against 1 rank (skipped on one rank).
+add_test(NAME impact_patch.TwoRanksAgreeWithOne
+  COMMAND ${MPIEXEC_EXECUTABLE} -np 2 $<TARGET_FILE:test_impact_patch> --gtest_filter=ImpactPatch.TwoRanksAgreeWithOne)
+set_tests_properties(impact_patch.TwoRanksAgreeWithOne PROPERTIES LABELS physics PROCESSORS 2 TIMEOUT 600 ENVIRONMENT
+  "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1")

@@ -276,6 +276,50 @@ TEST(ImpactPatch, SequenceMappingAndBadInput)
   EXPECT_THROW(parse_patch_parameters(prm), usp::InputError);
 }
 
+// The patch on 2 ranks (p4est partition, distributed AMG-GMRES) against the
+// same impact on one rank: restitution, Newton iterations and the patch
+// profile agree to the solver tolerance. Skipped unless run on 2 ranks.
+TEST(ImpactPatch, TwoRanksAgreeWithOne)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) != 2)
+    GTEST_SKIP() << "needs mpirun -np 2";
+  const ImpactParameters ip = impact_parameters();
+  const double v            = 3.0;
+  const double a            = 0.5 * simulate_impact(ip, v).print_diameter_m;
+  PatchModelParameters mp   = model_parameters(ip, a, 2, 12);
+  mp.steps_per_contact_time = 10;
+  auto run                  = [&](MPI_Comm comm) {
+    PatchModel model(mp, comm);
+    const ImpactOutcome o = model.impact(0.3 * a, -0.2 * a, v);
+    return std::make_pair(o, model.patch_average());
+  };
+  const auto [o2, p2] = run(MPI_COMM_WORLD);
+  const auto [o1, p1] = run(MPI_COMM_SELF);
+  double peak = 0, diff = 0;
+  for (std::size_t i = 0; i < p1.sigma_xx_Pa.size(); ++i)
+    {
+      peak = std::max(peak, std::abs(p1.sigma_xx_Pa[i]));
+      diff = std::max({diff,
+                       std::abs(p1.sigma_xx_Pa[i] - p2.sigma_xx_Pa[i]),
+                       std::abs(p1.sigma_yy_Pa[i] - p2.sigma_yy_Pa[i])});
+    }
+  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+    std::printf("2 ranks / 1 rank: restitution %.10f / %.10f, %d / %d Newton iterations, largest profile "
+                "difference %.3g Pa of a %.4g Pa peak\n",
+                o2.restitution,
+                o1.restitution,
+                o2.newton_iterations,
+                o1.newton_iterations,
+                diff,
+                peak);
+  // GMRES stops at 1e-8 of the right-hand side with a partition-dependent
+  // AMG, Newton at 1e-6: differences far below 1e-5 of the peak.
+  EXPECT_GT(peak, 1e7);
+  EXPECT_LE(diff, 1e-5 * peak);
+  EXPECT_NEAR(o2.restitution, o1.restitution, 1e-6);
+  EXPECT_EQ(o2.time_steps, o1.time_steps);
+}
+
 int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
