@@ -1214,7 +1214,10 @@ namespace usp::impact_fe::three_d
         w     = w_new;
         al    = al_new;
         F     = Fn_new;
-        dt    = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
+        // After a cut the step grows back unless Newton was near its limit
+        // (with friction a step takes about 10 iterations at any step size:
+        // a rule that grew only after fast steps never recovered a cut).
+        dt = std::min(dt_base, dt * (its < (3 * b.max_newton_iterations) / 4 ? 1.5 : 1.0));
         log(
           format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
           format("v = %.5g m/s, F_t = %.5g N, v_t = %.5g m/s, %.0f Newton iterations", vn, Ft_new, vt, its));
