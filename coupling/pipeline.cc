@@ -343,7 +343,7 @@ namespace usp::coupling
         << p.steps_per_contact_time << ' ' << p.newton_tolerance << ' ' << p.profile_depth_m << ' '
         << p.profile_points << ' ' << p.dynamic_target << ' ' << p.adaptive_steps << ' '
         << p.adaptive_edge_cells << ' ' << p.adaptive_force_change << ' ' << p.adaptive_min_steps << ' '
-        << p.adaptive_max_steps;
+        << p.adaptive_max_steps << ' ' << p.mean_dilatation;
       return s.str();
     }
 

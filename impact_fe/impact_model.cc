@@ -526,7 +526,11 @@ namespace usp::impact_fe
     // the strain of shape function i is B_i (u_r: (dN/dr, 0, N/r, dN/dz);
     // u_z: (0, dN/dz, 0, dN/dr)), the cell matrix sum_q B_i . D B_j 2 pi r JxW
     // with D_IJ = C_(ij)(kl) of the consistent tangent, the internal force
-    // sum_q B_i . sigma 2 pi r JxW.
+    // sum_q B_i . sigma 2 pi r JxW. With 'Volumetric strain = cell mean'
+    // (B-bar) the target's B_i is Bbar_i = B_i + (vbar_i - v_i)/3 (1, 1, 1, 0),
+    // v_i = B_i,rr + B_i,zz + B_i,tt and vbar_i its r-weighted cell mean:
+    // the volumetric strain is constant over the cell; the tangent stays
+    // sum_q Bbar_i . D Bbar_j (exact for the strain Bbar u).
     FEValues<2> fe_values(fe,
                           quadrature,
                           update_values | update_gradients | update_quadrature_points | update_JxW_values);
@@ -534,7 +538,8 @@ namespace usp::impact_fe
     FullMatrix<double> cell_matrix(n, n);
     Vector<double> cell_f(n);
     std::vector<types::global_dof_index> dofs(n);
-    std::vector<std::array<double, 4>> B(n), DB(n);
+    std::vector<std::array<double, 4>> Bq(n * nq), DB(n);
+    std::vector<double> vbar(n), wq(nq);
     std::vector<unsigned int> component(n);
     for (unsigned int i = 0; i < n; ++i)
       component[i] = fe.system_to_component_index(i).first;
@@ -547,23 +552,49 @@ namespace usp::impact_fe
       {
         fe_values.reinit(cell);
         cell->get_dof_indices(dofs);
-        cell_matrix = 0;
-        cell_f      = 0;
+        cell_matrix     = 0;
+        cell_f          = 0;
+        const bool shot = elastic_shot && shot_cell[cell->active_cell_index()];
+        const bool bbar = p.mean_dilatation && !shot;
+        double volume   = 0;
+        std::fill(vbar.begin(), vbar.end(), 0.0);
         for (unsigned int q = 0; q < nq; ++q)
           {
-            const std::size_t k = cell->active_cell_index() * nq + q;
-            const double r      = fe_values.quadrature_point(q)[0];
-            const double w      = 2 * M_PI * r * fe_values.JxW(q);
-            qp_weight[k]        = w;
-            double e[4]         = {0, 0, 0, 0};
+            const double r = fe_values.quadrature_point(q)[0];
+            wq[q]          = 2 * M_PI * r * fe_values.JxW(q);
+            volume += wq[q];
             for (unsigned int i = 0; i < n; ++i)
               {
                 const unsigned int c = component[i];
                 const Tensor<1, 2> g = fe_values.shape_grad_component(i, q, c);
+                auto &B              = Bq[q * n + i];
                 if (c == 0)
-                  B[i] = {{g[0], 0.0, fe_values.shape_value_component(i, q, c) / r, g[1]}};
+                  B = {{g[0], 0.0, fe_values.shape_value_component(i, q, c) / r, g[1]}};
                 else
-                  B[i] = {{0.0, g[1], 0.0, g[0]}};
+                  B = {{0.0, g[1], 0.0, g[0]}};
+                if (bbar)
+                  vbar[i] += (B[0] + B[1] + B[2]) * wq[q];
+              }
+          }
+        if (bbar)
+          for (unsigned int q = 0; q < nq; ++q)
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                auto &B         = Bq[q * n + i];
+                const double dv = (vbar[i] / volume - (B[0] + B[1] + B[2])) / 3;
+                B[0] += dv;
+                B[1] += dv;
+                B[2] += dv;
+              }
+        for (unsigned int q = 0; q < nq; ++q)
+          {
+            const std::size_t k            = cell->active_cell_index() * nq + q;
+            const double w                 = wq[q];
+            const std::array<double, 4> *B = &Bq[q * n];
+            qp_weight[k]                   = w;
+            double e[4]                    = {0, 0, 0, 0};
+            for (unsigned int i = 0; i < n; ++i)
+              {
                 const double ui = solution(dofs[i]);
                 for (unsigned int I = 0; I < 4; ++I)
                   e[I] += ui * B[i][I];
@@ -574,7 +605,7 @@ namespace usp::impact_fe
             eps[2][2] = e[2];
             eps[0][1] = 0.5 * e[3];
             Tensor2 sigma;
-            if (elastic_shot && shot_cell[cell->active_cell_index()])
+            if (shot)
               {
                 // the shot: linear elastic
                 sigma    = shot_tangent * eps;
@@ -585,8 +616,8 @@ namespace usp::impact_fe
             else
               sigma =
                 material.project_to_yield_surface(eps, history[k], dt, trial[k], matrix ? &tangent : nullptr);
-            stress_trial[k]          = sigma;
-            const double sv[4]       = {sigma[0][0], sigma[1][1], sigma[2][2], sigma[0][1]};
+            stress_trial[k]    = sigma;
+            const double sv[4] = {sigma[0][0], sigma[1][1], sigma[2][2], sigma[0][1]};
             for (unsigned int i = 0; i < n; ++i)
               cell_f(i) += (B[i][0] * sv[0] + B[i][1] * sv[1] + B[i][2] * sv[2] + B[i][3] * sv[3]) * w;
             if (matrix)

@@ -259,6 +259,12 @@ namespace usp::impact_fe
                       "2",
                       Integer(1, 3),
                       "Degree of the Lagrange elements (2: no volumetric locking in plastic flow).");
+    prm.declare_entry("Volumetric strain",
+                      "pointwise",
+                      Selection("pointwise|cell mean"),
+                      "Volumetric strain of the target at the quadrature points: pointwise (full "
+                      "integration) or its cell mean (B-bar, mean dilatation: no volumetric locking of "
+                      "Q1 elements under plastic flow; docs/theory_impact_3d.md, section 2a).");
     prm.leave_subsection();
 
     prm.enter_subsection("Time stepping");
@@ -399,6 +405,7 @@ namespace usp::impact_fe
     p.grading_ratio            = prm.get_double("Grading ratio");
     p.refinement_level         = prm.get_integer("Refinement level");
     p.fe_degree                = prm.get_integer("Finite element degree");
+    p.mean_dilatation          = prm.get("Volumetric strain") == "cell mean";
     require(p.target_size >= 2 * std::max(p.fine_zone_radius, p.fine_zone_depth),
             "Mesh/Target size",
             p.target_size,

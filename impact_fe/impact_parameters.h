@@ -80,6 +80,11 @@ namespace usp::impact_fe
     double grading_ratio         = 2.0; // growth of cell size outside the fine zone
     int refinement_level         = 0;   // global refinements of the whole mesh
     int fe_degree                = 2;
+    // Volumetric strain of the target (docs/theory_impact_3d.md, section 2a):
+    // false: at each quadrature point (full integration); true: its cell
+    // mean (B-bar, mean dilatation: removes the volumetric locking of Q1
+    // under isochoric plastic flow).
+    bool mean_dilatation = false;
 
     // Time stepping
     int steps_per_contact_time = 50;   // dt = estimated contact time / this

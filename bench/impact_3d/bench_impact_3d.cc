@@ -1,10 +1,12 @@
 // Benchmark of the 3D impact model (prints figures, asserts nothing):
-//   bench_impact_3d [--verbose] [--axisymmetric] [--levels n1,n2,...] [Entry=value ...]
+//   bench_impact_3d [--verbose] [--axisymmetric | --axisymmetric-only] [--levels n1,n2,...] [Entry=value ...]
 // runs one impact per mesh level ('Mesh/Cells per contact radius' = n_i)
 // on all ranks (mpirun -np K) and prints wall time, dofs, memory per dof and
-// the results; --axisymmetric adds the matched axisymmetric run (the error
-// of the normal 3D model against it); the last level is the reference of
-// the error column.
+// the results; --axisymmetric adds the matched axisymmetric run (its target
+// sized to the 3D box; the errors of the normal 3D model against it, on
+// the print-averaged profile and on the axis); --axisymmetric-only runs
+// that matched axisymmetric model alone; the last level is the reference
+// of the error column.
 #include <deal.II/base/mpi.h>
 
 #include <cmath>
@@ -24,7 +26,7 @@ int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-  bool verbose = false, axi = false;
+  bool verbose = false, axi = false, axi_only = false;
   std::vector<std::string> sets = {"Output/Write VTU=false", "Output/Plots=false"};
   std::vector<double> levels;
   for (int i = 1; i < argc; ++i)
@@ -33,6 +35,8 @@ int main(int argc, char **argv)
         verbose = true;
       else if (!std::strcmp(argv[i], "--axisymmetric"))
         axi = true;
+      else if (!std::strcmp(argv[i], "--axisymmetric-only"))
+        axi = axi_only = true;
       else if (!std::strcmp(argv[i], "--levels") && i + 1 < argc)
         levels = usp::parse_double_list(argv[++i], "--levels");
       else
@@ -53,6 +57,37 @@ int main(int argc, char **argv)
           if (n > 0)
             usp::set_parameter(prm, "Mesh/Cells per contact radius=" + std::to_string(int(n)));
           const Impact3DParameters p = parse_impact_3d_parameters(prm);
+          if (axi_only)
+            {
+              // the 3D box half width L = h 2^K (impact_3d.cc, make_mesh), in contact radii
+              const int cells     = p.base.cells_per_contact_radius;
+              const int K         = int(std::ceil(std::log2(p.base.target_size * cells) - 1e-9));
+              ImpactParameters pa = p.base;
+              pa.target_size      = std::pow(2.0, K) / cells;
+              ra.push_back(simulate_impact(pa, p.normal_velocity()));
+              const ImpactResult &a = ra.back();
+              if (root)
+                std::printf(
+                  "axisymmetric %d cells/a degree %d %s: dofs %d cpu-wall %.3g s; print-averaged peak %.6g "
+                  "Pa "
+                  "depth %.6g m compressive depth %.6g m; axis peak %.6g Pa depth %.6g m compressive "
+                  "depth %.6g m; print radius %.6g m restitution %.6g peak force %.6g N\n",
+                  cells,
+                  pa.fe_degree,
+                  pa.mean_dilatation ? "B-bar" : "full",
+                  a.dofs,
+                  a.wall_time_s,
+                  a.peak_residual_stress_Pa,
+                  a.depth_of_peak_m,
+                  a.compressive_depth_m,
+                  a.peak_centre_residual_stress_Pa,
+                  a.depth_of_peak_centre_m,
+                  a.compressive_depth_centre_m,
+                  0.5 * a.print_diameter_m,
+                  a.restitution,
+                  a.peak_force_N);
+              continue;
+            }
           rs.push_back(simulate_impact_3d(p, MPI_COMM_WORLD, [&](const std::string &l) {
             if (root && (verbose || l.rfind("  step", 0) != 0))
               std::printf("%s\n", l.c_str());
@@ -64,6 +99,8 @@ int main(int argc, char **argv)
               ra.push_back(simulate_impact(pa, p.normal_velocity()));
             }
         }
+      if (axi_only)
+        return 0;
       if (root)
         {
           const Impact3DResult &ref = rs.back();
@@ -73,18 +110,62 @@ int main(int argc, char **argv)
           for (std::size_t i = 0; i < rs.size(); ++i)
             {
               const Impact3DResult &r = rs[i];
-              const double ea = axi ? (r.peak_residual_stress_Pa / ra[i].peak_residual_stress_Pa - 1) : 0;
-              const double ed = axi ? (r.compressive_depth_m / ra[i].compressive_depth_m - 1) : 0;
-              std::printf("%d %lld %lld %.3g %.3g %.3g %d %d %.4g %.4g %.6g %.6g %.6g %.6g %.6g %.6g %+.4f %+.4f %+.4f\n",
-                          r.mpi_ranks, r.cells, r.dofs, r.wall_time_s, r.time_assembly_s, r.time_solve_s,
-                          r.newton_iterations, r.linear_iterations, r.memory_MB, r.memory_MB * 1048576.0 / r.dofs,
-                          r.peak_residual_stress_Pa, r.peak_residual_stress_yy_Pa, r.compressive_depth_m,
-                          r.restitution_normal, r.tangential_velocity_out_m_s, r.spin_out_rad_s,
-                          r.peak_residual_stress_Pa / ref.peak_residual_stress_Pa - 1, ea, ed);
+              // on the axis: 3D sigma_xx against the axisymmetric sigma_rr (= sigma_tt there)
+              const double ea =
+                axi ? (r.peak_residual_stress_Pa / ra[i].peak_centre_residual_stress_Pa - 1) : 0;
+              const double ed = axi ? (r.compressive_depth_m / ra[i].compressive_depth_centre_m - 1) : 0;
+              std::printf("%d %lld %lld %.3g %.3g %.3g %d %d %.4g %.4g %.6g %.6g %.6g %.6g %.6g %.6g %+.4f "
+                          "%+.4f %+.4f\n",
+                          r.mpi_ranks,
+                          r.cells,
+                          r.dofs,
+                          r.wall_time_s,
+                          r.time_assembly_s,
+                          r.time_solve_s,
+                          r.newton_iterations,
+                          r.linear_iterations,
+                          r.memory_MB,
+                          r.memory_MB * 1048576.0 / r.dofs,
+                          r.peak_residual_stress_Pa,
+                          r.peak_residual_stress_yy_Pa,
+                          r.compressive_depth_m,
+                          r.restitution_normal,
+                          r.tangential_velocity_out_m_s,
+                          r.spin_out_rad_s,
+                          r.peak_residual_stress_Pa / ref.peak_residual_stress_Pa - 1,
+                          ea,
+                          ed);
               if (axi)
-                std::printf("#   axisymmetric: dofs %d wall %.3g s peak %.6g Pa compressive depth %.6g m restitution %.6g\n",
-                            ra[i].dofs, ra[i].wall_time_s, ra[i].peak_residual_stress_Pa,
-                            ra[i].compressive_depth_m, ra[i].restitution);
+                {
+                  const ImpactResult &a = ra[i];
+                  std::printf(
+                    "#   axisymmetric: dofs %d wall %.3g s axis peak %.6g Pa compressive depth %.6g m "
+                    "restitution %.6g\n",
+                    a.dofs,
+                    a.wall_time_s,
+                    a.peak_centre_residual_stress_Pa,
+                    a.compressive_depth_centre_m,
+                    a.restitution);
+                  std::printf(
+                    "#   print-averaged sigma_rr 3D / axisymmetric: peak %.6g / %.6g Pa (%+.2f %%), depth "
+                    "%.5g / %.5g m (%+.2f %%), compressive depth %.5g / %.5g m (%+.2f %%); print radius "
+                    "%.5g / %.5g m (%+.2f %%), peak force %.5g / %.5g N (%+.2f %%)\n",
+                    r.average_peak_residual_stress_Pa,
+                    a.peak_residual_stress_Pa,
+                    100 * (r.average_peak_residual_stress_Pa / a.peak_residual_stress_Pa - 1),
+                    r.average_depth_of_peak_m,
+                    a.depth_of_peak_m,
+                    100 * (r.average_depth_of_peak_m / a.depth_of_peak_m - 1),
+                    r.average_compressive_depth_m,
+                    a.compressive_depth_m,
+                    100 * (r.average_compressive_depth_m / a.compressive_depth_m - 1),
+                    r.print_radius_m,
+                    0.5 * a.print_diameter_m,
+                    100 * (r.print_radius_m / (0.5 * a.print_diameter_m) - 1),
+                    r.peak_force_N,
+                    a.peak_force_N,
+                    100 * (r.peak_force_N / a.peak_force_N - 1));
+                }
             }
         }
     }

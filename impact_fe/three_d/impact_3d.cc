@@ -372,16 +372,23 @@ namespace usp::impact_fe::three_d
   {
     // Internal forces f_int (hanging nodes condensed) at u; the cell tangents
     // are kept for the assembly of the Newton matrix (assemble_matrix()).
+    // Shape function i (component c_i, gradient g_i) has the strain
+    // sym(e_ci (x) g_i); with 'Volumetric strain = cell mean' (B-bar, mean
+    // dilatation) its volumetric part g_i[c_i] is replaced by the cell mean
+    // vbar_i: eps_i = sym(e_ci (x) g_i) + d_i/3 1, d_i = vbar_i - g_i[c_i],
+    // and K_ij = eps_i : C : eps_j.
     FEValues<dim> fe_values(mapping, fe, quadrature, update_gradients | update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell(), nq = quadrature.size();
+    const bool bbar = b.mean_dilatation;
     FullMatrix<double> cell_matrix(n, n);
     Vector<double> cell_f(n), u_local(n);
     std::vector<types::global_dof_index> dofs(n);
     std::vector<unsigned int> comp(n);
     for (unsigned int i = 0; i < n; ++i)
       comp[i] = fe.system_to_component_index(i).first;
-    std::vector<Tensor<1, dim>> g(n);
+    std::vector<Tensor<1, dim>> g(n), gq(n * nq);
     std::vector<std::array<double, 9>> H(n);
+    std::vector<double> vbar(n), dvol(n), Ai(n), Bj(n);
     double C[3][3][3][3];
     Tensor4 tangent;
     bool failed = false;
@@ -392,8 +399,28 @@ namespace usp::impact_fe::three_d
           fe_values.reinit(cell);
           cell->get_dof_indices(dofs);
           cell->get_dof_values(u, u_local);
-          cell_matrix = 0;
-          cell_f      = 0;
+          cell_matrix      = 0;
+          cell_f           = 0;
+          double theta_bar = 0;
+          for (unsigned int q = 0; q < nq; ++q)
+            for (unsigned int i = 0; i < n; ++i)
+              gq[q * n + i] = fe_values.shape_grad_component(i, q, comp[i]);
+          if (bbar)
+            {
+              double volume = 0;
+              std::fill(vbar.begin(), vbar.end(), 0.0);
+              for (unsigned int q = 0; q < nq; ++q)
+                {
+                  volume += fe_values.JxW(q);
+                  for (unsigned int i = 0; i < n; ++i)
+                    vbar[i] += gq[q * n + i][comp[i]] * fe_values.JxW(q);
+                }
+              for (unsigned int i = 0; i < n; ++i)
+                {
+                  vbar[i] /= volume;
+                  theta_bar += u_local(i) * vbar[i];
+                }
+            }
           for (unsigned int q = 0; q < nq; ++q)
             {
               const std::size_t k = cell->active_cell_index() * nq + q;
@@ -402,10 +429,18 @@ namespace usp::impact_fe::three_d
               Tensor<2, dim> grad_u;
               for (unsigned int i = 0; i < n; ++i)
                 {
-                  g[i] = fe_values.shape_grad_component(i, q, comp[i]);
+                  g[i] = gq[q * n + i];
                   grad_u[comp[i]] += u_local(i) * g[i];
+                  if (bbar)
+                    dvol[i] = vbar[i] - g[i][comp[i]];
                 }
-              const Tensor2 eps = symmetrize(grad_u);
+              Tensor2 eps = symmetrize(grad_u);
+              if (bbar)
+                {
+                  const double dt3 = (theta_bar - trace(grad_u)) / 3;
+                  for (int a = 0; a < 3; ++a)
+                    eps[a][a] += dt3;
+                }
               Tensor2 sigma;
               try
                 {
@@ -423,11 +458,14 @@ namespace usp::impact_fe::three_d
                   for (int c = 0; c < 3; ++c)
                     for (int d = 0; d < 3; ++d)
                       C[a][bb][c][d] = tangent[a][bb][c][d];
+              const double tr_sigma = trace(sigma);
               for (unsigned int i = 0; i < n; ++i)
                 {
                   double fi = 0;
                   for (int a = 0; a < 3; ++a)
                     fi += sigma[comp[i]][a] * g[i][a];
+                  if (bbar)
+                    fi += tr_sigma * dvol[i] / 3;
                   cell_f(i) += fi * w;
                 }
               // K_ij = g_i[a] C[c_i][a][c_j][b] g_j[b]
@@ -443,6 +481,29 @@ namespace usp::impact_fe::three_d
                   const int o = 3 * comp[i];
                   for (unsigned int j = 0; j < n; ++j)
                     cell_matrix(i, j) += g[i][0] * H[j][o] + g[i][1] * H[j][o + 1] + g[i][2] * H[j][o + 2];
+                }
+              if (bbar)
+                {
+                  // + d_j/3 g_i[a] C[c_i][a][k][k] + d_i/3 C[k][k][c_j][b] g_j[b] + d_i d_j/9 C[k][k][l][l]
+                  double CII = 0;
+                  for (int kk = 0; kk < 3; ++kk)
+                    for (int l = 0; l < 3; ++l)
+                      CII += C[kk][kk][l][l];
+                  for (unsigned int i = 0; i < n; ++i)
+                    {
+                      Ai[i] = 0;
+                      Bj[i] = 0;
+                      for (int a = 0; a < 3; ++a)
+                        for (int kk = 0; kk < 3; ++kk)
+                          {
+                            Ai[i] += g[i][a] * C[comp[i]][a][kk][kk];
+                            Bj[i] += C[kk][kk][comp[i]][a] * g[i][a];
+                          }
+                    }
+                  for (unsigned int i = 0; i < n; ++i)
+                    for (unsigned int j = 0; j < n; ++j)
+                      cell_matrix(i, j) +=
+                        w * (dvol[j] * Ai[i] / 3 + dvol[i] * Bj[j] / 3 + dvol[i] * dvol[j] * CII / 9);
                 }
             }
           hanging.distribute_local_to_global(cell_f, dofs, f_int);

@@ -11,6 +11,7 @@
 
 #include "common/parameters.h"
 #include "impact_fe/impact_model.h"
+#include "impact_fe/three_d/angle_criterion.h"
 #include "impact_fe/three_d/impact_3d.h"
 
 using namespace usp::impact_fe;
@@ -35,9 +36,15 @@ namespace
                                            "Output/Profile depth=8e-4",
                                            "Output/Write VTU=false",
                                            "Output/Plots=false"};
-  // 4 cells per contact radius for the comparison with the axisymmetric
-  // model, 3 and 15 steps per contact time for the friction tests.
-  const std::vector<std::string> matched = {"Mesh/Cells per contact radius=4"};
+  // The comparison with the axisymmetric model: 6 cells per contact radius,
+  // 25 steps per contact time, the volumetric strain as its cell mean
+  // (B-bar) in both models (docs/theory_impact_3d.md, section 2a: at 4
+  // cells/a the axisymmetric Q1 print average is not resolved, and full
+  // integration locks the axisymmetric model near the axis); 3 cells and 15
+  // steps for the friction tests.
+  const std::vector<std::string> matched = {"Mesh/Cells per contact radius=6",
+                                            "Time stepping/Steps per contact time=25",
+                                            "Mesh/Volumetric strain=cell mean"};
   const std::vector<std::string> cheap   = {"Mesh/Cells per contact radius=3",
                                             "Time stepping/Steps per contact time=15"};
 
@@ -74,14 +81,14 @@ namespace
 } // namespace
 
 // A normal impact in 3D against the axisymmetric model on a matched mesh
-// (the same fine cell size, degree, fine zone and time step; the
-// axisymmetric target sized to the 3D box), on what the pipeline uses: the
-// print-averaged residual stress profile (sigma_rr over the print disc,
-// docs/theory_pipeline.md): the depth of its peak and the compressive depth
-// within 2 %, the print radius, restitution and peak force within 2 %; its
-// peak only within 8 % (measured -6.0 % at 4 cells/a: the 2 % the issue asks
-// is not met on the peak at this resolution). The axis value (a local peak that converges slowly in
-// both models, docs/theory_impact_3d.md) is only bounded at 35 %.
+// (the same fine cell size, degree, element technology (B-bar), fine zone
+// and time step; the axisymmetric target sized to the 3D box), on what the
+// pipeline uses: the print-averaged residual stress profile (sigma_rr over
+// the print disc, docs/theory_pipeline.md): its peak, the depth of its peak
+// and the compressive depth within 2 % (the issue's bound), the print
+// radius, restitution and peak force within 2 %; on the axis the peak
+// within 5 % and the compressive depth within 2 % (measured -0.7 %, -0.7 %,
+// -0.5 %; +0.6 %, -0.2 %, -1.0 %; -2.1 %, -0.8 %: docs/theory_impact_3d.md).
 TEST(Impact3D, NormalImpactMatchesAxisymmetric)
 {
   const Impact3DParameters p = parameters_3d(matched);
@@ -123,15 +130,14 @@ TEST(Impact3D, NormalImpactMatchesAxisymmetric)
                 r3.wall_time_s,
                 r2.dofs,
                 r2.wall_time_s);
-  // measured -6.0 % at 4 cells/a (docs/theory_impact_3d.md): not the 2 % asked
-  EXPECT_LT(std::abs(rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa)), 0.08);
+  EXPECT_LT(std::abs(rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa)), 0.02);
   EXPECT_LT(std::abs(rel(r3.average_depth_of_peak_m, r2.depth_of_peak_m)), 0.02);
   EXPECT_LT(std::abs(rel(r3.average_compressive_depth_m, r2.compressive_depth_m)), 0.02);
   EXPECT_LT(std::abs(rel(r3.print_radius_m, 0.5 * r2.print_diameter_m)), 0.02);
   EXPECT_LT(std::abs(rel(r3.restitution_normal, r2.restitution)), 0.02);
   EXPECT_LT(std::abs(rel(r3.peak_force_N, r2.peak_force_N)), 0.02);
-  EXPECT_LT(std::abs(rel(r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa)), 0.35);
-  EXPECT_LT(std::abs(rel(r3.compressive_depth_m, r2.compressive_depth_centre_m)), 0.03);
+  EXPECT_LT(std::abs(rel(r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa)), 0.05);
+  EXPECT_LT(std::abs(rel(r3.compressive_depth_m, r2.compressive_depth_centre_m)), 0.02);
   // axial symmetry of the 3D solution: sigma_xx = sigma_yy on the axis and on average
   EXPECT_LT(std::abs(rel(r3.peak_residual_stress_yy_Pa, r3.peak_residual_stress_Pa)), 0.02);
   EXPECT_LT(std::abs(rel(r3.average_peak_sigma_yy_Pa, r3.average_peak_sigma_xx_Pa)), 0.01);
@@ -213,6 +219,45 @@ TEST(Impact3D, StickSlipLeavesRolling)
   EXPECT_LT(std::abs(rel(p.base.shot_radius() * a.spin_out_rad_s, a.tangential_velocity_out_m_s)), 0.05);
   // the print is asymmetric: the stress along the sliding differs from that across it
   EXPECT_GT(std::abs(rel(a.peak_residual_stress_Pa, a.peak_residual_stress_yy_Pa)), 0.01);
+}
+
+// The correction table of the incidence-angle criterion (angle_criterion.h,
+// docs/theory_impact_3d.md section 4) measured again at one of its nodes:
+// 30 degrees, 4 m/s, mu = 0.2, on the table's mesh (Q1, 3 cells per
+// contact radius, 20 steps per contact time, profile to 5 contact radii):
+//     C = [peak_3d(30 deg) / peak_axi(V cos 30)] / [peak_3d(0) / peak_axi(V)]
+// of the print-averaged sigma_rr. The table says 0.9163; the effect it
+// corrects is 8.4 %, so 0.01 tells a changed model or table from round-off.
+TEST(Impact3D, ObliqueCorrectionAt30Degrees)
+{
+  const auto ratio = [](double theta) {
+    Impact3DParameters p   = parameters_3d({"Mesh/Cells per contact radius=3",
+                                            "Time stepping/Steps per contact time=20",
+                                            "Impact velocity=4",
+                                            "Three-d/Friction coefficient=0.2",
+                                            "Three-d/Incidence angle=" + std::to_string(theta)});
+    p.base.profile_depth_m = 5 * estimated_contact_radius(p.base, p.normal_velocity());
+    const Impact3DResult r = run(p);
+    ImpactParameters pa    = p.base;
+    pa.target_size         = r.target_half_width_m / r.estimated_contact_radius_m;
+    const ImpactResult ra  = simulate_impact(pa, p.normal_velocity());
+    if (root())
+      std::printf(
+        "theta %g deg: print-averaged peak 3D %.5g Pa, axisymmetric at V cos(theta) %.5g Pa, ratio %.5f\n",
+        theta,
+        r.average_peak_residual_stress_Pa,
+        ra.peak_residual_stress_Pa,
+        r.average_peak_residual_stress_Pa / ra.peak_residual_stress_Pa);
+    return r.average_peak_residual_stress_Pa / ra.peak_residual_stress_Pa;
+  };
+  const double C = ratio(30) / ratio(0), table = averaged_peak_correction(30, 4);
+  if (root())
+    std::printf("oblique correction at 30 deg, 4 m/s, mu 0.2: measured %.5f, table %.5f (%+.2f %%)\n",
+                C,
+                table,
+                100 * rel(C, table));
+  EXPECT_NEAR(C, table, 0.01);
+  EXPECT_TRUE(three_d_needed(30, 4)); // |C - 1| > 5 %
 }
 
 // 1 vs 2 ranks (ctest runs them under mpirun -np 2; skipped on one rank):
