@@ -237,6 +237,34 @@ TEST(ImpactValidation, FarBoundaryDoesNotChangeTheProfile)
   EXPECT_LT(std::abs(rel(a.restitution, b.restitution)), 0.01);
 }
 
+// The axis dip of docs/theory_impact.md section 5 is volumetric locking of
+// the fully integrated elements at r = 0: with the cell-mean volumetric
+// strain (B-bar) the axis peak at 4 cells/a is within 3 % of the converged
+// value of the pointwise elements (-354.0 MPa, Richardson of 12/16/24
+// cells/a; measured -1.6 %), where the pointwise run at 4 cells/a is more
+// than 10 % short (measured -17 %); the print-averaged peak stays within 3 %
+// of the pointwise one at 12 cells/a (-299.70 MPa; measured -1.8 %).
+TEST(ImpactValidation, CellMeanDilatationRemovesTheAxisLocking)
+{
+  const double axis_limit = -354.0e6, average_12 = -299.70e6;
+  const ImpactResult pw = simulate_impact(parameters({"Mesh/Cells per contact radius=4"}), 3.0);
+  const ImpactResult cm =
+    simulate_impact(parameters({"Mesh/Cells per contact radius=4", "Mesh/Volumetric strain=cell mean"}), 3.0);
+  std::printf("4 cells/a, axis peak pointwise %.5g Pa (%+.2f %%), cell mean %.5g Pa (%+.2f %%) against %.5g; "
+              "print-averaged peak cell mean %.5g Pa (%+.2f %% against %.5g)\n",
+              pw.peak_centre_residual_stress_Pa,
+              100 * rel(pw.peak_centre_residual_stress_Pa, axis_limit),
+              cm.peak_centre_residual_stress_Pa,
+              100 * rel(cm.peak_centre_residual_stress_Pa, axis_limit),
+              axis_limit,
+              cm.peak_residual_stress_Pa,
+              100 * rel(cm.peak_residual_stress_Pa, average_12),
+              average_12);
+  EXPECT_LT(std::abs(rel(cm.peak_centre_residual_stress_Pa, axis_limit)), 0.03);
+  EXPECT_GT(std::abs(rel(pw.peak_centre_residual_stress_Pa, axis_limit)), 0.10);
+  EXPECT_LT(std::abs(rel(cm.peak_residual_stress_Pa, average_12)), 0.03);
+}
+
 TEST(ImpactHardCases, TenMetresPerSecondSoftAndNearElastic)
 {
   const ImpactResult fast = simulate_impact(parameters(coarse), 10.0);
