@@ -500,10 +500,19 @@ namespace usp::impact_fe::three_d
                             Bj[i] += C[kk][kk][comp[i]][a] * g[i][a];
                           }
                     }
+                  // two rank-one updates: (w A_i/3) d_j + (w d_i/3) (B_j + d_j CII/3)
                   for (unsigned int i = 0; i < n; ++i)
-                    for (unsigned int j = 0; j < n; ++j)
-                      cell_matrix(i, j) +=
-                        w * (dvol[j] * Ai[i] / 3 + dvol[i] * Bj[j] / 3 + dvol[i] * dvol[j] * CII / 9);
+                    {
+                      Ai[i] *= w / 3;
+                      Bj[i] += dvol[i] * CII / 3;
+                    }
+                  for (unsigned int i = 0; i < n; ++i)
+                    {
+                      double *row     = &cell_matrix(i, 0);
+                      const double ai = Ai[i], di = w * dvol[i] / 3;
+                      for (unsigned int j = 0; j < n; ++j)
+                        row[j] += ai * dvol[j] + di * Bj[j];
+                    }
                 }
             }
           hanging.distribute_local_to_global(cell_f, dofs, f_int);
