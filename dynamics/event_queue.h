@@ -136,6 +136,12 @@ namespace usp::dynamics
     {
       return pending[tree[1].who];
     }
+    /// The owner of top(), read from the tree alone (not from the pending
+    /// event, a cache miss at large N): its data can be requested first.
+    std::uint32_t top_owner() const
+    {
+      return tree[1].who;
+    }
     void set(const Event &e)
     {
       pending[e.owner] = e;
@@ -202,7 +208,8 @@ namespace usp::dynamics
         leaves *= 2;
       tree.assign(2 * leaves, Node{never, 0});
       for (std::size_t g = 0; g < leaves; ++g)
-        tree[leaves + g] = g < groups.size() ? group_minimum(g) : Node{never, static_cast<std::uint32_t>(8 * g)};
+        tree[leaves + g] =
+          g < groups.size() ? group_minimum(g) : Node{never, static_cast<std::uint32_t>(8 * g)};
       for (std::size_t k = leaves - 1; k >= 1; --k)
         tree[k] = tree[2 * k + 1].time < tree[2 * k].time ? tree[2 * k + 1] : tree[2 * k];
     }

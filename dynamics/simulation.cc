@@ -126,21 +126,16 @@ namespace usp::dynamics
     nb[i * nb_capacity + nb_size[i]++] = entry;
   }
 
-  void Simulation::unlink(std::uint32_t i)
+  void Simulation::unlink(std::uint32_t i, std::uint32_t j)
   {
     constexpr std::uint32_t mask = (1u << image_bits) - 1;
-    for (std::uint32_t m = 0; m < nb_size[i]; ++m)
-      {
-        const std::uint32_t j = nb[i * nb_capacity + m] & mask;
-        std::uint32_t *list   = nb.data() + j * nb_capacity;
-        for (std::uint32_t k = 0; k < nb_size[j]; ++k)
-          if ((list[k] & mask) == i)
-            {
-              list[k] = list[--nb_size[j]];
-              break;
-            }
-      }
-    nb_size[i] = 0;
+    std::uint32_t *list          = nb.data() + static_cast<std::size_t>(j) * nb_capacity;
+    for (std::uint32_t k = 0; k < nb_size[j]; ++k)
+      if ((list[k] & mask) == i)
+        {
+          list[k] = list[--nb_size[j]];
+          return;
+        }
   }
 
   namespace
@@ -224,7 +219,12 @@ namespace usp::dynamics
   void Simulation::rebuild_neighbours(std::uint32_t i)
   {
     // i was advanced to now: new centre, new list, the same trajectory.
-    unlink(i);
+    // The old list is kept aside: only the neighbours that leave it or
+    // join it have their own lists changed (most stay, and their lists are
+    // then not touched: at large N each is a cache miss).
+    const std::uint32_t n_old = nb_size[i];
+    previous.assign(nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity),
+                    nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity + n_old));
     wrap(i);
     const Eigen::Vector3d ci = particles[i].r;
     centre[i]                = ci;
@@ -252,18 +252,34 @@ namespace usp::dynamics
           const double ty = std::abs(where[m][1] - oy) - two_delta;
           const double tz = std::abs(where[m][2] - oz) - two_delta;
           const double dx = 0.5 * (tx + std::abs(tx)), dy = 0.5 * (ty + std::abs(ty)),
-                       dz = 0.5 * (tz + std::abs(tz));
+                       dz       = 0.5 * (tz + std::abs(tz));
           const std::uint32_t j = members[m];
           found[n_found]        = j | (static_cast<std::uint32_t>(code) << image_bits);
           n_found += static_cast<std::uint32_t>((dx * dx + dy * dy + dz * dz <= reach2) & (j != i));
         }
     });
+    constexpr std::uint32_t mask = (1u << image_bits) - 1;
+    // Entries compare in full (shot and image code): if i was wrapped
+    // across the box, every code changed and each neighbour's entry for i
+    // is replaced.
+    auto contains = [](const std::uint32_t *list, std::uint32_t size, std::uint32_t entry) {
+      bool in = false;
+      for (std::uint32_t k = 0; k < size; ++k)
+        in |= list[k] == entry;
+      return in;
+    };
+    for (std::uint32_t m = 0; m < n_old; ++m)
+      if (!contains(found.data(), n_found, previous[m]))
+        unlink(i, previous[m] & mask);
+    while (n_found > nb_capacity)
+      grow_lists();
+    std::copy(found.begin(),
+              found.begin() + n_found,
+              nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity));
+    nb_size[i] = n_found;
     for (std::uint32_t m = 0; m < n_found; ++m)
-      {
-        const std::uint32_t j = found[m] & ((1u << image_bits) - 1);
-        add_neighbour(i, found[m]);
-        add_neighbour(j, i | ((26 - (found[m] >> image_bits)) << image_bits));
-      }
+      if (!contains(previous.data(), n_old, found[m]))
+        add_neighbour(found[m] & mask, i | ((26 - (found[m] >> image_bits)) << image_bits));
   }
 
   int Simulation::box_cell(const Eigen::Vector3d &r) const
@@ -539,6 +555,30 @@ namespace usp::dynamics
     p.t = now;
   }
 
+  void Simulation::prefetch_shot(std::uint32_t i) const
+  {
+#if defined(__GNUC__)
+    __builtin_prefetch(&particles[i]);
+    if (use_lists)
+      __builtin_prefetch(nb.data() + static_cast<std::size_t>(i) * nb_capacity);
+#endif
+  }
+
+  void Simulation::prefetch_neighbours(std::uint32_t i) const
+  {
+#if defined(__GNUC__)
+    // All the neighbours' cache lines requested at once: at large N they
+    // miss the caches, and the misses then overlap instead of waiting one
+    // by one behind the prediction's branches.
+    if (!use_lists)
+      return;
+    constexpr std::uint32_t mask = (1u << image_bits) - 1;
+    const std::uint32_t *list    = nb.data() + static_cast<std::size_t>(i) * nb_capacity;
+    for (std::uint32_t m = 0; m < nb_size[i]; ++m)
+      __builtin_prefetch(&particles[list[m] & mask]);
+#endif
+  }
+
   void Simulation::predict(std::uint32_t i)
   {
     const Particle &p       = particles[i];
@@ -627,14 +667,7 @@ namespace usp::dynamics
       const double D2               = diameter * diameter;
       const std::uint32_t *list     = nb.data() + static_cast<std::size_t>(i) * nb_capacity;
       const std::uint32_t n_members = nb_size[i];
-#if defined(__GNUC__)
-      // All the neighbours' cache lines requested at once: at large N they
-      // miss the caches, and the misses then overlap instead of waiting
-      // one by one behind the loop's branches.
-      if (use_lists)
-        for (std::uint32_t m = 0; m < n_members; ++m)
-          __builtin_prefetch(&particles[list[m] & ((1u << image_bits) - 1)]);
-#endif
+      prefetch_neighbours(i);
       // Gravity (along z only) as a compile-time switch: the gas loop
       // skips its terms.
       auto scan = [&](auto falling) {
@@ -724,7 +757,17 @@ namespace usp::dynamics
       {
         if (queue.empty())
           return false;
+        // A collision happens at a random place: at large N its shot, their
+        // lists and their neighbours are not in the cache. The owner is
+        // known from the tree before its event is read, the partner from
+        // the event: request both shot and their lists before anything
+        // waits on them, so that the misses overlap instead of following
+        // one another.
+        const std::uint32_t who = queue.top_owner();
+        prefetch_shot(who);
         const Event e = queue.top();
+        if (e.type == EventType::pair)
+          prefetch_shot(e.partner);
         if (e.time > limit)
           return false;
         if (e.owner_count != particles[e.owner].counter)
@@ -798,6 +841,8 @@ namespace usp::dynamics
         }
       case EventType::pair:
         ++count.pair;
+        prefetch_neighbours(i);
+        prefetch_neighbours(e.partner);
         collide_pair(i, e.partner);
         predict(i);
         predict(e.partner);
@@ -857,7 +902,7 @@ namespace usp::dynamics
           else if (d[k] / box[k] <= -0.5)
             d[k] += box[k];
         }
-    const Eigen::Vector3d n = d.normalized();
+    const Eigen::Vector3d n     = d.normalized();
     const Eigen::Vector3d g_rel = pa.v - pb.v;
     const double u              = g_rel.dot(n);
     const double inertia        = 0.4 * mass * radius * radius;
@@ -902,7 +947,7 @@ namespace usp::dynamics
             // is m u^2 (rounding of lambda - rounding of |d|^2), with a mean
             // below 3e-18 m u^2. That bias was the linear drift of the
             // 1e8-event run (docs/theory_chamber.md section 4).
-            const double lambda = g_rel.dot(d) / d.squaredNorm();
+            const double lambda      = g_rel.dot(d) / d.squaredNorm();
             const Eigen::Vector3d dv = lambda * d;
             pa.v -= dv;
             pb.v += dv;

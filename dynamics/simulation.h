@@ -256,7 +256,7 @@ namespace usp::dynamics
     void setup_cells();
     void build_all_neighbours();
     void rebuild_neighbours(std::uint32_t i);
-    void unlink(std::uint32_t i);
+    void unlink(std::uint32_t i, std::uint32_t j); // i out of j's list
     bool neighbours(std::uint32_t i, std::uint32_t j, const Eigen::Vector3d &shift) const;
     void add_neighbour(std::uint32_t i, std::uint32_t entry);
     void grow_lists();
@@ -266,6 +266,8 @@ namespace usp::dynamics
     void rebuild_calendar();
     void advance(std::uint32_t i);
     void predict(std::uint32_t i);
+    void prefetch_shot(std::uint32_t i) const;       // its record and list
+    void prefetch_neighbours(std::uint32_t i) const; // the records of its list
     void execute(const Event &e);
     void collide_pair(std::uint32_t a, std::uint32_t b);
     void collide_surface(std::uint32_t i, int surface, int axis, bool upper);
@@ -294,7 +296,7 @@ namespace usp::dynamics
     std::vector<Eigen::Vector3d> centre;
     std::size_t nb_capacity = 16;
     std::vector<std::uint32_t> nb, nb_size;
-    std::vector<std::uint32_t> found; // rebuild_neighbours' buffer
+    std::vector<std::uint32_t> found, previous; // rebuild_neighbours' buffers
     std::array<Eigen::Vector3d, 27> image_shift;
     CellList grid; // of the centres
     ParticleCalendar queue;
