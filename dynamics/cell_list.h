@@ -81,6 +81,20 @@ namespace usp::dynamics
     {
       return count[c];
     }
+    /// Requests cell c's count, members and first points from memory.
+    void prefetch(int c) const
+    {
+#if defined(__GNUC__)
+      __builtin_prefetch(&count[c]);
+      __builtin_prefetch(members(c));
+      if (!where.empty())
+        {
+          const char *p = reinterpret_cast<const char *>(points(c));
+          __builtin_prefetch(p);
+          __builtin_prefetch(p + 64);
+        }
+#endif
+    }
 
   private:
     void grow();

@@ -142,6 +142,14 @@ namespace usp::dynamics
     {
       return tree[1].who;
     }
+    /// Requests the memory set(i) will write (its pending event and group).
+    void prefetch(std::uint32_t i) const
+    {
+#if defined(__GNUC__)
+      __builtin_prefetch(&pending[i], 1);
+      __builtin_prefetch(&groups[i / 8], 1);
+#endif
+    }
     void set(const Event &e)
     {
       pending[e.owner] = e;

@@ -228,8 +228,12 @@ namespace usp::dynamics
     wrap(i);
     const Eigen::Vector3d ci = particles[i].r;
     centre[i]                = ci;
+    // The 27 cells around the new centre requested at once (at large N
+    // they are not in the cache; scanned one by one their misses queue).
+    const int home = box_cell(ci);
+    for_each_near_cell(grid, periodic, grid.coordinates(home), [this](int qc, int) { grid.prefetch(qc); });
     grid.remove(i);
-    grid.insert(i, box_cell(ci), {{ci[0], ci[1], ci[2]}});
+    grid.insert(i, home, {{ci[0], ci[1], ci[2]}});
     // The test of neighbours(), inlined on the centres filed with the cells.
     const double two_delta = 2.0 * shell, reach = diameter * (1.0 + 1e-9), reach2 = reach * reach;
     std::uint32_t n_found = 0;
@@ -559,8 +563,13 @@ namespace usp::dynamics
   {
 #if defined(__GNUC__)
     __builtin_prefetch(&particles[i]);
+    queue.prefetch(i);
     if (use_lists)
-      __builtin_prefetch(nb.data() + static_cast<std::size_t>(i) * nb_capacity);
+      {
+        __builtin_prefetch(nb.data() + static_cast<std::size_t>(i) * nb_capacity);
+        __builtin_prefetch(&nb_size[i]);
+        __builtin_prefetch(&centre[i]);
+      }
 #endif
   }
 
@@ -601,8 +610,9 @@ namespace usp::dynamics
     // Shell exit: the face of the cube around the centre ahead for a
     // straight axis; for z with gravity the ascending root of the upper face
     // and the descending one of the lower face.
-    const int c_i  = grid.cell_of(i);
-    const auto cci = grid.coordinates(c_i);
+    // The cell only in the cell-list mode (with lists its load is a cache
+    // miss at large N that nothing needs).
+    const auto cci = use_lists ? std::array<int, 3>{{0, 0, 0}} : grid.coordinates(grid.cell_of(i));
     if (!use_lists)
       {
         // Cell crossings (the cell-list mode): the face ahead for a straight
