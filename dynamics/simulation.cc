@@ -671,13 +671,13 @@ namespace usp::dynamics
     if (has_plate)
       offer(ascending_crossing(r[2], v[2], g, box[2] - radius), EventType::top, 5, 0);
 
-    // Pairs: the neighbour list, periodic images shifted.
+    // Pairs: the neighbour list, periodic images shifted (the callers in
+    // the event loop have requested the neighbours' records: prefetch_neighbours).
     {
       constexpr std::uint32_t mask  = (1u << image_bits) - 1;
       const double D2               = diameter * diameter;
       const std::uint32_t *list     = nb.data() + static_cast<std::size_t>(i) * nb_capacity;
       const std::uint32_t n_members = nb_size[i];
-      prefetch_neighbours(i);
       // Gravity (along z only) as a compile-time switch: the gas loop
       // skips its terms.
       auto scan = [&](auto falling) {
@@ -792,6 +792,7 @@ namespace usp::dynamics
             // The owner's one event is gone: find its next one from now.
             ++count.stale;
             ++count.repredicted;
+            prefetch_neighbours(e.owner);
             predict(e.owner);
             continue;
           }
@@ -846,6 +847,7 @@ namespace usp::dynamics
               grid.remove(i);
               grid.insert(i, grid.index(cc[0], cc[1], cc[2]));
             }
+          prefetch_neighbours(i);
           predict(i);
           break;
         }
@@ -859,16 +861,19 @@ namespace usp::dynamics
         break;
       case EventType::wall:
         ++count.wall;
+        prefetch_neighbours(i);
         collide_surface(i, wall_surface, static_cast<int>(e.partner / 2), e.partner % 2 == 1);
         predict(i);
         break;
       case EventType::top:
         ++count.top;
+        prefetch_neighbours(i);
         collide_surface(i, top_surface, 2, true);
         predict(i);
         break;
       case EventType::bot:
         ++count.bot;
+        prefetch_neighbours(i);
         collide_surface(i, bot_surface, 2, false);
         predict(i);
         break;
