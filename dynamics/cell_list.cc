@@ -31,9 +31,10 @@ namespace usp::dynamics
     const std::size_t total = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
     if (total > 200000000)
       throw std::invalid_argument("cell list: more than 2e8 cells");
-    capacity = 8;
-    slots.assign(total * capacity, 0);
-    where.assign(with_points ? total * capacity : 0, {{0, 0, 0}});
+    capacity           = 8;
+    this->with_points  = with_points;
+    largest_coordinate = std::max({box[0], box[1], box[2]});
+    allocate(total);
     count.assign(total, 0);
     slot_of.assign(n_particles, 0);
     cell.assign(n_particles, -1);
@@ -45,46 +46,61 @@ namespace usp::dynamics
     return std::clamp(i, 0, dims[axis] - 1);
   }
 
+  void CellList::allocate(std::size_t n_cells)
+  {
+    stride = with_points ? 4 * capacity : capacity;
+    slots.assign(n_cells * stride + 16, 0);
+    // The first block on a cache line (the vector's own alignment is 16).
+    const auto address = reinterpret_cast<std::uintptr_t>(slots.data());
+    offset             = ((64 - address % 64) % 64) / sizeof(std::uint32_t);
+  }
+
   void CellList::grow()
   {
-    const std::size_t old = capacity;
+    const std::size_t old = capacity, old_stride = stride, old_offset = offset;
+    std::vector<std::uint32_t> previous;
+    previous.swap(slots);
     capacity *= 2;
-    std::vector<std::uint32_t> bigger(count.size() * capacity, 0);
+    allocate(count.size());
     for (std::size_t c = 0; c < count.size(); ++c)
-      std::copy(slots.begin() + c * old, slots.begin() + c * old + count[c], bigger.begin() + c * capacity);
-    slots.swap(bigger);
-    if (where.empty())
-      return;
-    std::vector<std::array<double, 3>> more(count.size() * capacity, {{0, 0, 0}});
-    for (std::size_t c = 0; c < count.size(); ++c)
-      std::copy(where.begin() + c * old, where.begin() + c * old + count[c], more.begin() + c * capacity);
-    where.swap(more);
+      {
+        const std::uint32_t *from = previous.data() + old_offset + c * old_stride;
+        std::uint32_t *to         = block(static_cast<int>(c));
+        std::copy(from, from + count[c], to);
+        if (with_points)
+          std::copy(from + old, from + old + 3 * count[c], to + capacity);
+      }
   }
 
   void CellList::insert(std::uint32_t p, int c)
   {
     if (count[c] == capacity)
       grow();
-    cell[p]                                                    = c;
-    slot_of[p]                                                 = count[c];
-    slots[static_cast<std::size_t>(c) * capacity + count[c]++] = p;
+    cell[p]              = c;
+    slot_of[p]           = count[c];
+    block(c)[count[c]++] = p;
   }
 
   void CellList::insert(std::uint32_t p, int c, const std::array<double, 3> &point)
   {
     insert(p, c);
-    if (!where.empty())
-      where[static_cast<std::size_t>(c) * capacity + slot_of[p]] = point;
+    if (with_points)
+      {
+        const float x[3] = {static_cast<float>(point[0]),
+                            static_cast<float>(point[1]),
+                            static_cast<float>(point[2])};
+        std::memcpy(block(c) + capacity + 3 * slot_of[p], x, sizeof x);
+      }
   }
 
   void CellList::remove(std::uint32_t p)
   {
     const int c              = cell[p];
-    const std::size_t base   = static_cast<std::size_t>(c) * capacity;
-    const std::uint32_t last = slots[base + --count[c]];
-    slots[base + slot_of[p]] = last;
-    if (!where.empty())
-      where[base + slot_of[p]] = where[base + count[c]];
+    std::uint32_t *b         = block(c);
+    const std::uint32_t last = b[--count[c]];
+    b[slot_of[p]]            = last;
+    if (with_points)
+      std::copy(b + capacity + 3 * count[c], b + capacity + 3 * count[c] + 3, b + capacity + 3 * slot_of[p]);
     slot_of[last] = slot_of[p];
     cell[p]       = -1;
   }

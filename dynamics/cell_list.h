@@ -9,8 +9,18 @@
 // changes cell at a cell-crossing event, so the cell index always
 // follows from the event history, not from a rounded position.
 // Periodic axes need at least 3 cells so that the 27 neighbours are distinct.
+//
+// With points (the neighbour lists' centres) each cell is one block of
+// 16 bytes a slot, aligned to a cache line: the members' indices, then
+// their points as three floats each (8 slots: 128 bytes, and the ~2.6
+// members of a list cell with their points in its first line). Floats
+// halve what a rebuild reads; their rounding (< 2^-24 of the coordinate)
+// is bounded by point_error(), which the list test subtracts, so no pair
+// is ever lost (a borderline one may be listed in excess, which is
+// harmless: the lists are only a filter).
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace usp::dynamics
@@ -63,9 +73,17 @@ namespace usp::dynamics
     /// step with the members: points(c)[k] belongs to members(c)[k]
     /// (only if set up with_points).
     void insert(std::uint32_t p, int c, const std::array<double, 3> &point);
-    const std::array<double, 3> *points(int c) const
+    /// Point k of cell c (only if set up with_points), in float.
+    std::array<float, 3> point(int c, std::uint32_t k) const
     {
-      return where.data() + static_cast<std::size_t>(c) * capacity;
+      std::array<float, 3> x;
+      std::memcpy(x.data(), block(c) + capacity + 3 * k, sizeof x);
+      return x;
+    }
+    /// Bound on |point - the double it was filed with|, per coordinate.
+    double point_error() const
+    {
+      return largest_coordinate * 1.2e-7; // > 2^-24 relative, with room
     }
     void remove(std::uint32_t p);
     int cell_of(std::uint32_t p) const
@@ -75,7 +93,7 @@ namespace usp::dynamics
     /// Members of cell c: members(c)[0 .. size(c)).
     const std::uint32_t *members(int c) const
     {
-      return slots.data() + static_cast<std::size_t>(c) * capacity;
+      return block(c);
     }
     std::uint32_t size(int c) const
     {
@@ -86,23 +104,30 @@ namespace usp::dynamics
     {
 #if defined(__GNUC__)
       __builtin_prefetch(&count[c]);
-      __builtin_prefetch(members(c));
-      if (!where.empty())
-        {
-          const char *p = reinterpret_cast<const char *>(points(c));
-          __builtin_prefetch(p);
-          __builtin_prefetch(p + 64);
-        }
+      __builtin_prefetch(block(c));
+      if (with_points && count[c] > 2)
+        __builtin_prefetch(block(c) + 16);
 #endif
     }
 
   private:
     void grow();
+    // Cell c's block: members, then (with points) 3 capacity float words.
+    const std::uint32_t *block(int c) const
+    {
+      return slots.data() + offset + static_cast<std::size_t>(c) * stride;
+    }
+    std::uint32_t *block(int c)
+    {
+      return slots.data() + offset + static_cast<std::size_t>(c) * stride;
+    }
+    void allocate(std::size_t n_cells); // blocks of `capacity`, cache-line aligned
     std::array<int, 3> dims{{1, 1, 1}};
     std::array<double, 3> widths{{1, 1, 1}};
-    std::size_t capacity = 8;
+    std::size_t capacity = 8, stride = 8, offset = 0;
+    bool with_points          = false;
+    double largest_coordinate = 0;
     std::vector<std::uint32_t> slots, count, slot_of;
-    std::vector<std::array<double, 3>> where;
     std::vector<std::int32_t> cell;
   };
 } // namespace usp::dynamics

@@ -235,16 +235,16 @@ namespace usp::dynamics
     grid.remove(i);
     grid.insert(i, home, {{ci[0], ci[1], ci[2]}});
     // The test of neighbours(), inlined on the centres filed with the cells.
-    const double two_delta = 2.0 * shell, reach = diameter * (1.0 + 1e-9), reach2 = reach * reach;
+    const double slack = 2.0 * shell + grid.point_error(), reach = diameter * (1.0 + 1e-9),
+                 reach2   = reach * reach;
     std::uint32_t n_found = 0;
     if (found.size() <= particles.size())
       found.resize(particles.size() + 1);
     for_each_near_cell(grid, periodic, grid.coordinates(grid.cell_of(i)), [&](int qc, int code) {
       const double ox = ci[0] - image_shift[code][0], oy = ci[1] - image_shift[code][1],
-                   oz                    = ci[2] - image_shift[code][2];
-      const std::uint32_t *members       = grid.members(qc);
-      const std::array<double, 3> *where = grid.points(qc);
-      const std::uint32_t n_members      = grid.size(qc);
+                   oz               = ci[2] - image_shift[code][2];
+      const std::uint32_t *members  = grid.members(qc);
+      const std::uint32_t n_members = grid.size(qc);
       // Branch-free: every candidate is tested in full and written to the
       // buffer, which only advances for the accepted ones (about 1 in 5;
       // a cheap x, y pre-test with branches was slower).
@@ -252,9 +252,11 @@ namespace usp::dynamics
         {
           // max(0, t) as (t + |t|)/2, exact, and without the branch the
           // compiler makes of std::max.
-          const double tx = std::abs(where[m][0] - ox) - two_delta;
-          const double ty = std::abs(where[m][1] - oy) - two_delta;
-          const double tz = std::abs(where[m][2] - oz) - two_delta;
+          // The filed centre is a float: its rounding is taken off too.
+          const std::array<float, 3> w = grid.point(qc, m);
+          const double tx              = std::abs(w[0] - ox) - slack;
+          const double ty              = std::abs(w[1] - oy) - slack;
+          const double tz              = std::abs(w[2] - oz) - slack;
           const double dx = 0.5 * (tx + std::abs(tx)), dy = 0.5 * (ty + std::abs(ty)),
                        dz       = 0.5 * (tz + std::abs(tz));
           const std::uint32_t j = members[m];
