@@ -265,18 +265,23 @@ namespace usp::dynamics
         }
     });
     constexpr std::uint32_t mask = (1u << image_bits) - 1;
-    // Entries compare in full (shot and image code): if i was wrapped
-    // across the box, every code changed and each neighbour's entry for i
-    // is replaced.
-    auto contains = [](const std::uint32_t *list, std::uint32_t size, std::uint32_t entry) {
-      bool in = false;
-      for (std::uint32_t k = 0; k < size; ++k)
-        in |= list[k] == entry;
-      return in;
-    };
+    // Old and new list compared through a mark per shot (clean at rest):
+    // entries compare in full (shot and image code), so if i was wrapped
+    // across the box every code changed and each neighbour's entry for i
+    // is replaced. Entries are below 27 << 27, so the two flags are free.
+    constexpr std::uint32_t clean = ~0u, kept = ~0u - 1;
+    if (mark.size() != particles.size())
+      mark.assign(particles.size(), clean);
+    for (std::uint32_t m = 0; m < n_found; ++m)
+      mark[found[m] & mask] = found[m];
     for (std::uint32_t m = 0; m < n_old; ++m)
-      if (!contains(found.data(), n_found, previous[m]))
-        unlink(i, previous[m] & mask);
+      {
+        std::uint32_t &flag = mark[previous[m] & mask];
+        if (flag == previous[m])
+          flag = kept;
+        else
+          unlink(i, previous[m] & mask); // left the list (or changed image)
+      }
     while (n_found > nb_capacity)
       grow_lists();
     std::copy(found.begin(),
@@ -284,8 +289,12 @@ namespace usp::dynamics
               nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity));
     nb_size[i] = n_found;
     for (std::uint32_t m = 0; m < n_found; ++m)
-      if (!contains(previous.data(), n_old, found[m]))
-        add_neighbour(found[m] & mask, i | ((26 - (found[m] >> image_bits)) << image_bits));
+      {
+        const std::uint32_t j = found[m] & mask;
+        if (mark[j] != kept) // joined
+          add_neighbour(j, i | ((26 - (found[m] >> image_bits)) << image_bits));
+        mark[j] = clean;
+      }
   }
 
   int Simulation::box_cell(const Eigen::Vector3d &r) const

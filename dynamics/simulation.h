@@ -296,7 +296,7 @@ namespace usp::dynamics
     std::vector<Eigen::Vector3d> centre;
     std::size_t nb_capacity = 16;
     std::vector<std::uint32_t> nb, nb_size;
-    std::vector<std::uint32_t> found, previous; // rebuild_neighbours' buffers
+    std::vector<std::uint32_t> found, previous, mark; // rebuild_neighbours' buffers
     std::array<Eigen::Vector3d, 27> image_shift;
     CellList grid; // of the centres
     ParticleCalendar queue;
