@@ -57,7 +57,7 @@ namespace usp::dynamics
 
   void CellList::grow()
   {
-    const std::size_t old = capacity, old_stride = stride, old_offset = offset;
+    const std::size_t old_stride = stride, old_offset = offset, words = with_points ? 4 : 1;
     std::vector<std::uint32_t> previous;
     previous.swap(slots);
     capacity *= 2;
@@ -65,43 +65,50 @@ namespace usp::dynamics
     for (std::size_t c = 0; c < count.size(); ++c)
       {
         const std::uint32_t *from = previous.data() + old_offset + c * old_stride;
-        std::uint32_t *to         = block(static_cast<int>(c));
-        std::copy(from, from + count[c], to);
-        if (with_points)
-          std::copy(from + old, from + old + 3 * count[c], to + capacity);
+        std::copy(from, from + words * count[c], block(static_cast<int>(c)));
       }
   }
 
   void CellList::insert(std::uint32_t p, int c)
   {
-    if (count[c] == capacity)
-      grow();
-    cell[p]              = c;
-    slot_of[p]           = count[c];
-    block(c)[count[c]++] = p;
+    insert(p, c, {{0, 0, 0}});
   }
 
   void CellList::insert(std::uint32_t p, int c, const std::array<double, 3> &point)
   {
-    insert(p, c);
+    if (count[c] == capacity)
+      grow();
+    cell[p]    = c;
+    slot_of[p] = count[c];
     if (with_points)
       {
-        const float x[3] = {static_cast<float>(point[0]),
-                            static_cast<float>(point[1]),
-                            static_cast<float>(point[2])};
-        std::memcpy(block(c) + capacity + 3 * slot_of[p], x, sizeof x);
+        const float x[3]    = {static_cast<float>(point[0]),
+                               static_cast<float>(point[1]),
+                               static_cast<float>(point[2])};
+        std::uint32_t *slot = block(c) + 4 * count[c];
+        std::memcpy(slot, x, sizeof x);
+        slot[3] = p;
       }
+    else
+      block(c)[count[c]] = p;
+    ++count[c];
   }
 
   void CellList::remove(std::uint32_t p)
   {
-    const int c              = cell[p];
-    std::uint32_t *b         = block(c);
-    const std::uint32_t last = b[--count[c]];
-    b[slot_of[p]]            = last;
+    const int c           = cell[p];
+    std::uint32_t *b      = block(c);
+    const std::uint32_t k = slot_of[p], last = --count[c];
     if (with_points)
-      std::copy(b + capacity + 3 * count[c], b + capacity + 3 * count[c] + 3, b + capacity + 3 * slot_of[p]);
-    slot_of[last] = slot_of[p];
-    cell[p]       = -1;
+      {
+        std::copy(b + 4 * last, b + 4 * last + 4, b + 4 * k);
+        slot_of[b[4 * k + 3]] = k;
+      }
+    else
+      {
+        b[k]          = b[last];
+        slot_of[b[k]] = k;
+      }
+    cell[p] = -1;
   }
 } // namespace usp::dynamics

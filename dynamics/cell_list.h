@@ -10,14 +10,13 @@
 // follows from the event history, not from a rounded position.
 // Periodic axes need at least 3 cells so that the 27 neighbours are distinct.
 //
-// With points (the neighbour lists' centres) each cell is one block of
-// 16 bytes a slot, aligned to a cache line: the members' indices, then
-// their points as three floats each (8 slots: 128 bytes, and the ~2.6
-// members of a list cell with their points in its first line). Floats
-// halve what a rebuild reads; their rounding (< 2^-24 of the coordinate)
-// is bounded by point_error(), which the list test subtracts, so no pair
-// is ever lost (a borderline one may be listed in excess, which is
-// harmless: the lists are only a filter).
+// With points (the neighbour lists' centres) each slot is 16 bytes, the
+// point as three floats and the member's index, and a cell of 8 slots one
+// block of two cache lines (the ~2.6 members of a list cell in its first):
+// a rebuild tests a slot with a few 4-wide float operations. The floats'
+// rounding is bounded by point_error(), which the list test adds to its
+// slack, so no pair is ever lost (a borderline one may be listed in
+// excess, which is harmless: the lists are only a filter).
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -69,31 +68,35 @@ namespace usp::dynamics
     }
 
     void insert(std::uint32_t p, int c);
-    /// Also files a point with p (the neighbour-list centre), kept in
-    /// step with the members: points(c)[k] belongs to members(c)[k]
-    /// (only if set up with_points).
+    /// Also files a point with p (the neighbour-list centre) in p's slot
+    /// (only if set up with_points; insert(p, c) files the origin).
     void insert(std::uint32_t p, int c, const std::array<double, 3> &point);
-    /// Point k of cell c (only if set up with_points), in float.
-    std::array<float, 3> point(int c, std::uint32_t k) const
+    /// Cell c's slots (only if set up with_points): 4 words each, the
+    /// point's x, y, z as float bits, then the member.
+    const std::uint32_t *slots_with_points(int c) const
     {
-      std::array<float, 3> x;
-      std::memcpy(x.data(), block(c) + capacity + 3 * k, sizeof x);
-      return x;
+      return block(c);
     }
-    /// Bound on |point - the double it was filed with|, per coordinate.
+    /// Bound on the rounding of a point and of a float difference of two
+    /// of them, per coordinate.
     double point_error() const
     {
-      return largest_coordinate * 1.2e-7; // > 2^-24 relative, with room
+      return largest_coordinate * 1e-6; // > 8 x 2^-24 of the largest coordinate
     }
     void remove(std::uint32_t p);
     int cell_of(std::uint32_t p) const
     {
       return cell[p];
     }
-    /// Members of cell c: members(c)[0 .. size(c)).
+    /// Members of cell c: members(c)[0 .. size(c)) (only without points).
     const std::uint32_t *members(int c) const
     {
       return block(c);
+    }
+    /// Member k of cell c (with or without points).
+    std::uint32_t member(int c, std::uint32_t k) const
+    {
+      return with_points ? block(c)[4 * k + 3] : block(c)[k];
     }
     std::uint32_t size(int c) const
     {
@@ -105,7 +108,7 @@ namespace usp::dynamics
 #if defined(__GNUC__)
       __builtin_prefetch(&count[c]);
       __builtin_prefetch(block(c));
-      if (with_points && count[c] > 2)
+      if (with_points && count[c] > 4)
         __builtin_prefetch(block(c) + 16);
 #endif
     }

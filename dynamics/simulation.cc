@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <istream>
 #include <ostream>
 #include <sstream>
@@ -203,10 +204,9 @@ namespace usp::dynamics
       return;
     for (std::uint32_t i = 0; i < n; ++i)
       for_each_near_cell(grid, periodic, grid.coordinates(grid.cell_of(i)), [&](int qc, int code) {
-        const std::uint32_t *members = grid.members(qc);
         for (std::uint32_t m = 0; m < grid.size(qc); ++m)
           {
-            const std::uint32_t j = members[m];
+            const std::uint32_t j = grid.member(qc, m);
             if (j > i && neighbours(i, j, image_shift[code]))
               {
                 add_neighbour(i, j | (static_cast<std::uint32_t>(code) << image_bits));
@@ -240,28 +240,45 @@ namespace usp::dynamics
     std::uint32_t n_found = 0;
     if (found.size() <= particles.size())
       found.resize(particles.size() + 1);
+    // The test of neighbours() on the float centres filed with the cells,
+    // four lanes at once (x, y, z and the member's index, masked off):
+    // max(0, |c_j - c_i| - 2 delta) summed in squares against D^2, the
+    // floats' rounding added to the slack (CellList::point_error), so the
+    // test never rejects a pair the exact one accepts.
+    using Floats    = float __attribute__((vector_size(16)));
+    using Words     = std::uint32_t __attribute__((vector_size(16)));
+    const Words xyz = {~0u, ~0u, ~0u, 0u}, magnitude = {0x7fffffffu, 0x7fffffffu, 0x7fffffffu, 0u};
+    const float sf = static_cast<float>(slack), r2f = static_cast<float>(reach2 * (1.0 + 1e-6));
+    const Floats slack4 = {sf, sf, sf, 0.0f}, zero = {0.0f, 0.0f, 0.0f, 0.0f};
     for_each_near_cell(grid, periodic, grid.coordinates(grid.cell_of(i)), [&](int qc, int code) {
-      const double ox = ci[0] - image_shift[code][0], oy = ci[1] - image_shift[code][1],
-                   oz               = ci[2] - image_shift[code][2];
-      const std::uint32_t *members  = grid.members(qc);
+      const Floats o                = {static_cast<float>(ci[0] - image_shift[code][0]),
+                                       static_cast<float>(ci[1] - image_shift[code][1]),
+                                       static_cast<float>(ci[2] - image_shift[code][2]),
+                                       0.0f};
+      const std::uint32_t *slot     = grid.slots_with_points(qc);
       const std::uint32_t n_members = grid.size(qc);
+      const std::uint32_t tag       = static_cast<std::uint32_t>(code) << image_bits;
       // Branch-free: every candidate is tested in full and written to the
-      // buffer, which only advances for the accepted ones (about 1 in 5;
-      // a cheap x, y pre-test with branches was slower).
-      for (std::uint32_t m = 0; m < n_members; ++m)
+      // buffer, which only advances for the accepted ones (about 1 in 5).
+      for (std::uint32_t m = 0; m < n_members; ++m, slot += 4)
         {
-          // max(0, t) as (t + |t|)/2, exact, and without the branch the
-          // compiler makes of std::max.
-          // The filed centre is a float: its rounding is taken off too.
-          const std::array<float, 3> w = grid.point(qc, m);
-          const double tx              = std::abs(w[0] - ox) - slack;
-          const double ty              = std::abs(w[1] - oy) - slack;
-          const double tz              = std::abs(w[2] - oz) - slack;
-          const double dx = 0.5 * (tx + std::abs(tx)), dy = 0.5 * (ty + std::abs(ty)),
-                       dz       = 0.5 * (tz + std::abs(tz));
-          const std::uint32_t j = members[m];
-          found[n_found]        = j | (static_cast<std::uint32_t>(code) << image_bits);
-          n_found += static_cast<std::uint32_t>((dx * dx + dy * dy + dz * dz <= reach2) & (j != i));
+          Words w;
+          std::memcpy(&w, slot, sizeof w);
+          Floats c;
+          const Words cw = w & xyz;
+          std::memcpy(&c, &cw, sizeof c);
+          const Floats diff = c - o;
+          Words dw;
+          std::memcpy(&dw, &diff, sizeof dw);
+          dw &= magnitude;
+          Floats d;
+          std::memcpy(&d, &dw, sizeof d);
+          d -= slack4;
+          d                     = d > zero ? d : zero;
+          const Floats q        = d * d;
+          const std::uint32_t j = w[3];
+          found[n_found]        = j | tag;
+          n_found += static_cast<std::uint32_t>((q[0] + q[1] + q[2] <= r2f) & (j != i));
         }
     });
     constexpr std::uint32_t mask = (1u << image_bits) - 1;
@@ -372,11 +389,10 @@ namespace usp::dynamics
                         }
                     if (skip)
                       continue;
-                    const int qc                 = grid.index(q[0], q[1], q[2]);
-                    const std::uint32_t *members = grid.members(qc);
+                    const int qc = grid.index(q[0], q[1], q[2]);
                     for (std::uint32_t m = 0; m < grid.size(qc); ++m)
                       {
-                        const std::uint32_t j = members[m];
+                        const std::uint32_t j = grid.member(qc, m);
                         Eigen::Vector3d d     = particles[j].r - r;
                         for (int k = 0; k < 3; ++k)
                           if (periodic[k])
@@ -1187,7 +1203,7 @@ namespace usp::dynamics
       {
         cells.push_back(grid.size(static_cast<int>(c)));
         for (std::uint32_t m = 0; m < grid.size(static_cast<int>(c)); ++m)
-          cells.push_back(grid.members(static_cast<int>(c))[m]);
+          cells.push_back(grid.member(static_cast<int>(c), m));
       }
     put_vector(out, cells);
     put_vector(out, queue.entries());
