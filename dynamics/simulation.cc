@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <istream>
 #include <ostream>
 #include <sstream>
@@ -126,21 +127,16 @@ namespace usp::dynamics
     nb[i * nb_capacity + nb_size[i]++] = entry;
   }
 
-  void Simulation::unlink(std::uint32_t i)
+  void Simulation::unlink(std::uint32_t i, std::uint32_t j)
   {
     constexpr std::uint32_t mask = (1u << image_bits) - 1;
-    for (std::uint32_t m = 0; m < nb_size[i]; ++m)
-      {
-        const std::uint32_t j = nb[i * nb_capacity + m] & mask;
-        std::uint32_t *list   = nb.data() + j * nb_capacity;
-        for (std::uint32_t k = 0; k < nb_size[j]; ++k)
-          if ((list[k] & mask) == i)
-            {
-              list[k] = list[--nb_size[j]];
-              break;
-            }
-      }
-    nb_size[i] = 0;
+    std::uint32_t *list          = nb.data() + static_cast<std::size_t>(j) * nb_capacity;
+    for (std::uint32_t k = 0; k < nb_size[j]; ++k)
+      if ((list[k] & mask) == i)
+        {
+          list[k] = list[--nb_size[j]];
+          return;
+        }
   }
 
   namespace
@@ -208,10 +204,9 @@ namespace usp::dynamics
       return;
     for (std::uint32_t i = 0; i < n; ++i)
       for_each_near_cell(grid, periodic, grid.coordinates(grid.cell_of(i)), [&](int qc, int code) {
-        const std::uint32_t *members = grid.members(qc);
         for (std::uint32_t m = 0; m < grid.size(qc); ++m)
           {
-            const std::uint32_t j = members[m];
+            const std::uint32_t j = grid.member(qc, m);
             if (j > i && neighbours(i, j, image_shift[code]))
               {
                 add_neighbour(i, j | (static_cast<std::uint32_t>(code) << image_bits));
@@ -224,45 +219,98 @@ namespace usp::dynamics
   void Simulation::rebuild_neighbours(std::uint32_t i)
   {
     // i was advanced to now: new centre, new list, the same trajectory.
-    unlink(i);
+    // The old list is kept aside: only the neighbours that leave it or
+    // join it have their own lists changed (most stay, and their lists are
+    // then not touched: at large N each is a cache miss).
+    const std::uint32_t n_old = nb_size[i];
+    previous.assign(nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity),
+                    nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity + n_old));
     wrap(i);
     const Eigen::Vector3d ci = particles[i].r;
     centre[i]                = ci;
+    // The 27 cells around the new centre requested at once (at large N
+    // they are not in the cache; scanned one by one their misses queue).
+    const int home = box_cell(ci);
+    for_each_near_cell(grid, periodic, grid.coordinates(home), [this](int qc, int) { grid.prefetch(qc); });
     grid.remove(i);
-    grid.insert(i, box_cell(ci), {{ci[0], ci[1], ci[2]}});
+    grid.insert(i, home, {{ci[0], ci[1], ci[2]}});
     // The test of neighbours(), inlined on the centres filed with the cells.
-    const double two_delta = 2.0 * shell, reach = diameter * (1.0 + 1e-9), reach2 = reach * reach;
+    const double slack = 2.0 * shell + grid.point_error(), reach = diameter * (1.0 + 1e-9),
+                 reach2   = reach * reach;
     std::uint32_t n_found = 0;
     if (found.size() <= particles.size())
       found.resize(particles.size() + 1);
+    // The test of neighbours() on the float centres filed with the cells,
+    // four lanes at once (x, y, z and the member's index, masked off):
+    // max(0, |c_j - c_i| - 2 delta) summed in squares against D^2, the
+    // floats' rounding added to the slack (CellList::point_error), so the
+    // test never rejects a pair the exact one accepts.
+    using Floats    = float __attribute__((vector_size(16)));
+    using Words     = std::uint32_t __attribute__((vector_size(16)));
+    const Words xyz = {~0u, ~0u, ~0u, 0u}, magnitude = {0x7fffffffu, 0x7fffffffu, 0x7fffffffu, 0u};
+    const float sf = static_cast<float>(slack), r2f = static_cast<float>(reach2 * (1.0 + 1e-6));
+    const Floats slack4 = {sf, sf, sf, 0.0f}, zero = {0.0f, 0.0f, 0.0f, 0.0f};
     for_each_near_cell(grid, periodic, grid.coordinates(grid.cell_of(i)), [&](int qc, int code) {
-      const double ox = ci[0] - image_shift[code][0], oy = ci[1] - image_shift[code][1],
-                   oz                    = ci[2] - image_shift[code][2];
-      const std::uint32_t *members       = grid.members(qc);
-      const std::array<double, 3> *where = grid.points(qc);
-      const std::uint32_t n_members      = grid.size(qc);
+      const Floats o                = {static_cast<float>(ci[0] - image_shift[code][0]),
+                                       static_cast<float>(ci[1] - image_shift[code][1]),
+                                       static_cast<float>(ci[2] - image_shift[code][2]),
+                                       0.0f};
+      const std::uint32_t *slot     = grid.slots_with_points(qc);
+      const std::uint32_t n_members = grid.size(qc);
+      const std::uint32_t tag       = static_cast<std::uint32_t>(code) << image_bits;
       // Branch-free: every candidate is tested in full and written to the
-      // buffer, which only advances for the accepted ones (about 1 in 5;
-      // a cheap x, y pre-test with branches was slower).
-      for (std::uint32_t m = 0; m < n_members; ++m)
+      // buffer, which only advances for the accepted ones (about 1 in 5).
+      for (std::uint32_t m = 0; m < n_members; ++m, slot += 4)
         {
-          // max(0, t) as (t + |t|)/2, exact, and without the branch the
-          // compiler makes of std::max.
-          const double tx = std::abs(where[m][0] - ox) - two_delta;
-          const double ty = std::abs(where[m][1] - oy) - two_delta;
-          const double tz = std::abs(where[m][2] - oz) - two_delta;
-          const double dx = 0.5 * (tx + std::abs(tx)), dy = 0.5 * (ty + std::abs(ty)),
-                       dz = 0.5 * (tz + std::abs(tz));
-          const std::uint32_t j = members[m];
-          found[n_found]        = j | (static_cast<std::uint32_t>(code) << image_bits);
-          n_found += static_cast<std::uint32_t>((dx * dx + dy * dy + dz * dz <= reach2) & (j != i));
+          Words w;
+          std::memcpy(&w, slot, sizeof w);
+          Floats c;
+          const Words cw = w & xyz;
+          std::memcpy(&c, &cw, sizeof c);
+          const Floats diff = c - o;
+          Words dw;
+          std::memcpy(&dw, &diff, sizeof dw);
+          dw &= magnitude;
+          Floats d;
+          std::memcpy(&d, &dw, sizeof d);
+          d -= slack4;
+          d                     = d > zero ? d : zero;
+          const Floats q        = d * d;
+          const std::uint32_t j = w[3];
+          found[n_found]        = j | tag;
+          n_found += static_cast<std::uint32_t>((q[0] + q[1] + q[2] <= r2f) & (j != i));
         }
     });
+    constexpr std::uint32_t mask = (1u << image_bits) - 1;
+    // Old and new list compared through a mark per shot (clean at rest):
+    // entries compare in full (shot and image code), so if i was wrapped
+    // across the box every code changed and each neighbour's entry for i
+    // is replaced. Entries are below 27 << 27, so the two flags are free.
+    constexpr std::uint32_t clean = ~0u, kept = ~0u - 1;
+    if (mark.size() != particles.size())
+      mark.assign(particles.size(), clean);
+    for (std::uint32_t m = 0; m < n_found; ++m)
+      mark[found[m] & mask] = found[m];
+    for (std::uint32_t m = 0; m < n_old; ++m)
+      {
+        std::uint32_t &flag = mark[previous[m] & mask];
+        if (flag == previous[m])
+          flag = kept;
+        else
+          unlink(i, previous[m] & mask); // left the list (or changed image)
+      }
+    while (n_found > nb_capacity)
+      grow_lists();
+    std::copy(found.begin(),
+              found.begin() + n_found,
+              nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity));
+    nb_size[i] = n_found;
     for (std::uint32_t m = 0; m < n_found; ++m)
       {
-        const std::uint32_t j = found[m] & ((1u << image_bits) - 1);
-        add_neighbour(i, found[m]);
-        add_neighbour(j, i | ((26 - (found[m] >> image_bits)) << image_bits));
+        const std::uint32_t j = found[m] & mask;
+        if (mark[j] != kept) // joined
+          add_neighbour(j, i | ((26 - (found[m] >> image_bits)) << image_bits));
+        mark[j] = clean;
       }
   }
 
@@ -341,11 +389,10 @@ namespace usp::dynamics
                         }
                     if (skip)
                       continue;
-                    const int qc                 = grid.index(q[0], q[1], q[2]);
-                    const std::uint32_t *members = grid.members(qc);
+                    const int qc = grid.index(q[0], q[1], q[2]);
                     for (std::uint32_t m = 0; m < grid.size(qc); ++m)
                       {
-                        const std::uint32_t j = members[m];
+                        const std::uint32_t j = grid.member(qc, m);
                         Eigen::Vector3d d     = particles[j].r - r;
                         for (int k = 0; k < 3; ++k)
                           if (periodic[k])
@@ -539,6 +586,35 @@ namespace usp::dynamics
     p.t = now;
   }
 
+  void Simulation::prefetch_shot(std::uint32_t i) const
+  {
+#if defined(__GNUC__)
+    __builtin_prefetch(&particles[i]);
+    queue.prefetch(i);
+    if (use_lists)
+      {
+        __builtin_prefetch(nb.data() + static_cast<std::size_t>(i) * nb_capacity);
+        __builtin_prefetch(&nb_size[i]);
+        __builtin_prefetch(&centre[i]);
+      }
+#endif
+  }
+
+  void Simulation::prefetch_neighbours(std::uint32_t i) const
+  {
+#if defined(__GNUC__)
+    // All the neighbours' cache lines requested at once: at large N they
+    // miss the caches, and the misses then overlap instead of waiting one
+    // by one behind the prediction's branches.
+    if (!use_lists)
+      return;
+    constexpr std::uint32_t mask = (1u << image_bits) - 1;
+    const std::uint32_t *list    = nb.data() + static_cast<std::size_t>(i) * nb_capacity;
+    for (std::uint32_t m = 0; m < nb_size[i]; ++m)
+      __builtin_prefetch(&particles[list[m] & mask]);
+#endif
+  }
+
   void Simulation::predict(std::uint32_t i)
   {
     const Particle &p       = particles[i];
@@ -561,8 +637,9 @@ namespace usp::dynamics
     // Shell exit: the face of the cube around the centre ahead for a
     // straight axis; for z with gravity the ascending root of the upper face
     // and the descending one of the lower face.
-    const int c_i  = grid.cell_of(i);
-    const auto cci = grid.coordinates(c_i);
+    // The cell only in the cell-list mode (with lists its load is a cache
+    // miss at large N that nothing needs).
+    const auto cci = use_lists ? std::array<int, 3>{{0, 0, 0}} : grid.coordinates(grid.cell_of(i));
     if (!use_lists)
       {
         // Cell crossings (the cell-list mode): the face ahead for a straight
@@ -621,20 +698,13 @@ namespace usp::dynamics
     if (has_plate)
       offer(ascending_crossing(r[2], v[2], g, box[2] - radius), EventType::top, 5, 0);
 
-    // Pairs: the neighbour list, periodic images shifted.
+    // Pairs: the neighbour list, periodic images shifted (the callers in
+    // the event loop have requested the neighbours' records: prefetch_neighbours).
     {
       constexpr std::uint32_t mask  = (1u << image_bits) - 1;
       const double D2               = diameter * diameter;
       const std::uint32_t *list     = nb.data() + static_cast<std::size_t>(i) * nb_capacity;
       const std::uint32_t n_members = nb_size[i];
-#if defined(__GNUC__)
-      // All the neighbours' cache lines requested at once: at large N they
-      // miss the caches, and the misses then overlap instead of waiting
-      // one by one behind the loop's branches.
-      if (use_lists)
-        for (std::uint32_t m = 0; m < n_members; ++m)
-          __builtin_prefetch(&particles[list[m] & ((1u << image_bits) - 1)]);
-#endif
       // Gravity (along z only) as a compile-time switch: the gas loop
       // skips its terms.
       auto scan = [&](auto falling) {
@@ -724,7 +794,17 @@ namespace usp::dynamics
       {
         if (queue.empty())
           return false;
+        // A collision happens at a random place: at large N its shot, their
+        // lists and their neighbours are not in the cache. The owner is
+        // known from the tree before its event is read, the partner from
+        // the event: request both shot and their lists before anything
+        // waits on them, so that the misses overlap instead of following
+        // one another.
+        const std::uint32_t who = queue.top_owner();
+        prefetch_shot(who);
         const Event e = queue.top();
+        if (e.type == EventType::pair)
+          prefetch_shot(e.partner);
         if (e.time > limit)
           return false;
         if (e.owner_count != particles[e.owner].counter)
@@ -739,6 +819,7 @@ namespace usp::dynamics
             // The owner's one event is gone: find its next one from now.
             ++count.stale;
             ++count.repredicted;
+            prefetch_neighbours(e.owner);
             predict(e.owner);
             continue;
           }
@@ -793,27 +874,33 @@ namespace usp::dynamics
               grid.remove(i);
               grid.insert(i, grid.index(cc[0], cc[1], cc[2]));
             }
+          prefetch_neighbours(i);
           predict(i);
           break;
         }
       case EventType::pair:
         ++count.pair;
+        prefetch_neighbours(i);
+        prefetch_neighbours(e.partner);
         collide_pair(i, e.partner);
         predict(i);
         predict(e.partner);
         break;
       case EventType::wall:
         ++count.wall;
+        prefetch_neighbours(i);
         collide_surface(i, wall_surface, static_cast<int>(e.partner / 2), e.partner % 2 == 1);
         predict(i);
         break;
       case EventType::top:
         ++count.top;
+        prefetch_neighbours(i);
         collide_surface(i, top_surface, 2, true);
         predict(i);
         break;
       case EventType::bot:
         ++count.bot;
+        prefetch_neighbours(i);
         collide_surface(i, bot_surface, 2, false);
         predict(i);
         break;
@@ -857,7 +944,7 @@ namespace usp::dynamics
           else if (d[k] / box[k] <= -0.5)
             d[k] += box[k];
         }
-    const Eigen::Vector3d n = d.normalized();
+    const Eigen::Vector3d n     = d.normalized();
     const Eigen::Vector3d g_rel = pa.v - pb.v;
     const double u              = g_rel.dot(n);
     const double inertia        = 0.4 * mass * radius * radius;
@@ -902,7 +989,7 @@ namespace usp::dynamics
             // is m u^2 (rounding of lambda - rounding of |d|^2), with a mean
             // below 3e-18 m u^2. That bias was the linear drift of the
             // 1e8-event run (docs/theory_chamber.md section 4).
-            const double lambda = g_rel.dot(d) / d.squaredNorm();
+            const double lambda      = g_rel.dot(d) / d.squaredNorm();
             const Eigen::Vector3d dv = lambda * d;
             pa.v -= dv;
             pb.v += dv;
@@ -1116,7 +1203,7 @@ namespace usp::dynamics
       {
         cells.push_back(grid.size(static_cast<int>(c)));
         for (std::uint32_t m = 0; m < grid.size(static_cast<int>(c)); ++m)
-          cells.push_back(grid.members(static_cast<int>(c))[m]);
+          cells.push_back(grid.member(static_cast<int>(c), m));
       }
     put_vector(out, cells);
     put_vector(out, queue.entries());
