@@ -56,16 +56,16 @@
 #include <deal.II/numerics/matrix_tools.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <Amesos.h>
+#include <Epetra_FEVector.h>
+#include <Epetra_LinearProblem.h>
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
-
-#include <Amesos.h>
-#include <Epetra_LinearProblem.h>
 
 #include "common/errors.h"
 #include "impact_fe/j2_plasticity.h"
@@ -114,10 +114,12 @@ namespace usp::impact_fe::three_d
             Amesos factory;
             solver.reset(factory.Create(package.c_str(), *problem));
             AssertThrow(solver, ExcMessage("impact3d: the direct solver " + package + " is not available"));
-            AssertThrow(solver->SymbolicFactorization() == 0, ExcMessage("impact3d: symbolic factorisation failed"));
+            AssertThrow(solver->SymbolicFactorization() == 0,
+                        ExcMessage("impact3d: symbolic factorisation failed"));
             analysed = m;
           }
-        AssertThrow(solver->NumericFactorization() == 0, ExcMessage("impact3d: numeric factorisation failed"));
+        AssertThrow(solver->NumericFactorization() == 0,
+                    ExcMessage("impact3d: numeric factorisation failed"));
         ++factorizations;
       }
       bool ready() const
@@ -127,8 +129,8 @@ namespace usp::impact_fe::three_d
       void vmult(TrilinosWrappers::MPI::Vector &dst, const TrilinosWrappers::MPI::Vector &src) const
       {
         problem->SetLHS(&dst.trilinos_vector());
-        problem->SetRHS(const_cast<Epetra_MultiVector *>(
-          static_cast<const Epetra_MultiVector *>(&src.trilinos_vector())));
+        problem->SetRHS(
+          const_cast<Epetra_MultiVector *>(static_cast<const Epetra_MultiVector *>(&src.trilinos_vector())));
         AssertThrow(solver->Solve() == 0, ExcMessage("impact3d: the direct solve failed"));
       }
       int factorizations = 0;
@@ -139,6 +141,28 @@ namespace usp::impact_fe::three_d
       std::unique_ptr<Amesos_BaseSolver> solver;
       const Epetra_CrsMatrix *analysed = nullptr;
     };
+
+    // Writes an entry that this rank owns, in place. The element access of
+    // deal.II's Trilinos vector (v(i) += x, v(i) = x) calls the collective
+    // Epetra_FEVector::GlobalAssemble when the vector's last operation was of
+    // the other kind (an add after an insert, e.g. the import of a copy), and
+    // only on the ranks that write: with friction the ranks that own active
+    // contact nodes. When the contact left one rank's part of the surface the
+    // ranks then called different collectives and hung (2 ranks, issue 6).
+    void add_owned(VectorType &v, types::global_dof_index i, double x)
+    {
+      Epetra_FEVector &e = v.trilinos_vector();
+      const int lid      = e.Map().LID(static_cast<TrilinosWrappers::types::int_type>(i));
+      AssertThrow(lid >= 0, ExcMessage("impact3d: a write to a vector entry this rank does not own"));
+      e[0][lid] += x;
+    }
+    void set_owned(VectorType &v, types::global_dof_index i, double x)
+    {
+      Epetra_FEVector &e = v.trilinos_vector();
+      const int lid      = e.Map().LID(static_cast<TrilinosWrappers::types::int_type>(i));
+      AssertThrow(lid >= 0, ExcMessage("impact3d: a write to a vector entry this rank does not own"));
+      e[0][lid] = x;
+    }
 
     // Boundary ids of the colorized box.
     constexpr types::boundary_id symmetry_plane = 2, bottom = 4, top = 5;
@@ -193,10 +217,10 @@ namespace usp::impact_fe::three_d
     std::vector<double> cell_tangent, cell_force;
     double time_assembly = 0, time_solve = 0, time_matrix = 0, time_output = 0;
     FactorPreconditioner factor;
-    int gmres_last = 0; // GMRES iterations of the last solve with the factor
+    int gmres_last                      = 0; // GMRES iterations of the last solve with the factor
     static constexpr int refactor_above = 12;
-    double contact_half_width_at_peak = 0;
-    int linear_iterations = 0;
+    double contact_half_width_at_peak   = 0;
+    int linear_iterations               = 0;
     // Forces of the last converged equilibrium (the whole shot).
     double F_normal = 0, F_tangential = 0, friction_slip_work = 0;
 
@@ -490,7 +514,7 @@ namespace usp::impact_fe::three_d
                 now = active[i]; // a node that flip-flops late is kept
               if (now != active[i])
                 ++changed;
-              flags_owned(surface[i].dof[2]) = now ? 1.0 : 0.0;
+              set_owned(flags_owned, surface[i].dof[2], now ? 1.0 : 0.0);
             }
         flags_owned.compress(VectorOperation::insert);
         flags = flags_owned;
@@ -522,8 +546,7 @@ namespace usp::impact_fe::three_d
 
         // Contact forces and friction at the owned active nodes.
         double reference = 0, Fn = 0, Ft = 0;
-        residual_vector  = f_int;
-        residual_vector *= -1.0;
+        residual_vector.equ(-1.0, f_int); // no import: the entries below are written in place
         for (std::size_t i = 0; i < surface.size(); ++i)
           {
             if (!surface[i].owned)
@@ -563,7 +586,7 @@ namespace usp::impact_fe::three_d
                   T_now[i] = Ttr;
                 K_friction[i] = {{K[0][0], K[0][1], K[1][0], K[1][1]}};
                 for (int a = 0; a < 2; ++a)
-                  residual_vector(surface[i].dof[a]) += T_now[i][a];
+                  add_owned(residual_vector, surface[i].dof[a], T_now[i][a]);
                 Ft += T_now[i][0];
                 reference += T_now[i].norm();
               }
@@ -728,14 +751,13 @@ namespace usp::impact_fe::three_d
     // the shot's centre: between the last active node and the next free one
     // the gap of a Hertzian contact grows as (y - a)^(3/2), fitted through
     // the first two free nodes (as the axisymmetric model's contact radius).
-    const double s = h / b.fe_degree;
+    const double s     = h / b.fe_degree;
     const double x_col = s * std::round(xc / s);
     std::vector<std::array<double, 3>> column; // y, active, gap
     for (std::size_t i = 0; i < surface.size(); ++i)
       if (surface[i].owned && std::abs(surface[i].x[0] - x_col) < 1e-3 * s)
-        column.push_back({{surface[i].x[1],
-                           double(active[i]),
-                           sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2])}});
+        column.push_back(
+          {{surface[i].x[1], double(active[i]), sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2])}});
     std::vector<std::array<double, 3>> all;
     for (const auto &v : Utilities::MPI::all_gather(comm, column))
       all.insert(all.end(), v.begin(), v.end());
@@ -999,8 +1021,8 @@ namespace usp::impact_fe::three_d
     // at the peak force, as the axisymmetric model's print radius, unless
     // given), Gauss in r and in
     // the angle over the half disc y >= 0 (the other half is its mirror).
-    const double a_print = p.print_average_radius_m > 0 ? p.print_average_radius_m
-                                                        : std::max(res.print_radius_m, 1e-3 * a_est);
+    const double a_print =
+      p.print_average_radius_m > 0 ? p.print_average_radius_m : std::max(res.print_radius_m, 1e-3 * a_est);
     res.print_average_radius_m = a_print;
     const QGauss<1> gr(6), ga(6);
     pts.clear();
@@ -1030,7 +1052,7 @@ namespace usp::impact_fe::three_d
 
     {
       const std::vector<double> &z = res.depth_m;
-      const auto peak_of           = [&](const std::vector<double> &sv, double &peak, double &depth, double &zero) {
+      const auto peak_of = [&](const std::vector<double> &sv, double &peak, double &depth, double &zero) {
         std::size_t i0 = 0;
         for (std::size_t i = 0; i < z.size(); ++i)
           if (sv[i] < sv[i0])
@@ -1198,11 +1220,11 @@ namespace usp::impact_fe::three_d
         delta_max = std::max(delta_max, delta_new);
         if (Fn_new > F_peak)
           contact_half_width_at_peak = contact_half_width(delta_new, xc_new);
-        F_peak    = std::max(F_peak, Fn_new);
-        Ft_peak   = std::max(Ft_peak, std::abs(Ft_new));
-        vn_b      = vn;
-        vt_b      = vt;
-        w_b       = w;
+        F_peak  = std::max(F_peak, Fn_new);
+        Ft_peak = std::max(Ft_peak, std::abs(Ft_new));
+        vn_b    = vn;
+        vt_b    = vt;
+        w_b     = w;
         t += dt;
         delta = delta_new;
         vn    = vn_new;
@@ -1268,7 +1290,7 @@ namespace usp::impact_fe::three_d
     res.plastic_work_J    = Utilities::MPI::sum(plastic_work, comm);
     res.frictional_work_J = friction_slip_work;
     res.max_peeq          = Utilities::MPI::max(max_peeq, comm);
-    res.print_radius_m = contact_half_width_at_peak;
+    res.print_radius_m    = contact_half_width_at_peak;
     {
       const auto t0 = std::chrono::steady_clock::now();
       extract(res, vtu_dir, vtu_base);
