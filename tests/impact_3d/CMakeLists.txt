@@ -11,11 +11,11 @@ foreach(_t NormalImpactMatchesAxisymmetric FrictionlessKeepsTangentialVelocity
   set_tests_properties(impact_3d.${_t} PROPERTIES LABELS physics TIMEOUT 600)
 endforeach()
 # The 1 vs 2 ranks tests (Impact3D.TwoRanksAgreeWithOne*, skipped on one
-# rank) are not registered: with the new direct solver the 2-rank run
-# (MUMPS distributed, oversubscribed on a loaded machine) did not finish in
-# 11 minutes on 2026-12-13 (a hang or a stall, not diagnosed;
-# docs/theory_impact_3d.md, open points). When fixed, register them as:
-#   add_test(NAME impact_3d.${_t} COMMAND ${MPIEXEC_EXECUTABLE} -np 2
-#            $<TARGET_FILE:test_impact_3d> --gtest_filter=Impact3D.${_t})
-#   set_tests_properties(impact_3d.${_t} PROPERTIES LABELS physics PROCESSORS 2 ENVIRONMENT
-#     "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1")
+# rank) under mpirun -np 2; the waiting rank yields its core (the machine
+# is shared and oversubscribed).
+foreach(_t TwoRanksAgreeWithOne TwoRanksAgreeWithOneFrictionless)
+  add_test(NAME impact_3d.${_t} COMMAND ${MPIEXEC_EXECUTABLE} -np 2
+           $<TARGET_FILE:test_impact_3d> --gtest_filter=Impact3D.${_t})
+  set_tests_properties(impact_3d.${_t} PROPERTIES LABELS physics PROCESSORS 2 TIMEOUT 600 ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1")
+endforeach()

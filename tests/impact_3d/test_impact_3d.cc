@@ -1,13 +1,15 @@
 // Validation of the 3D impact model (issue 6). Each test compares with the
 // axisymmetric model, with rigid-body impulse theory or with another run,
 // and can fail; the measured numbers are printed (docs/theory_impact_3d.md).
-// The program initialises MPI: under mpirun -np 2 the TwoRanks test
-// compares a run on all ranks with one on each rank alone.
+// The program initialises MPI: under mpirun -np 2 the TwoRanks tests
+// compare a run on all ranks with one on rank 0 alone.
 #include <deal.II/base/mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <vector>
 
 #include "common/parameters.h"
 #include "impact_fe/impact_model.h"
@@ -90,39 +92,40 @@ TEST(Impact3D, NormalImpactMatchesAxisymmetric)
   pa.target_size             = r3.target_half_width_m / r3.estimated_contact_radius_m;
   const ImpactResult r2      = simulate_impact(pa, p.impact_speed_m_s);
   if (root())
-    std::printf("normal impact 3D / axisymmetric, print-averaged sigma_rr: peak %.5g / %.5g Pa (%+.2f %%), "
-                "depth of peak %.4g / %.4g m (%+.2f %%), compressive depth %.5g / %.5g m (%+.2f %%); "
-                "print radius %.4g / %.4g m (%+.2f %%), restitution %.5f / %.5f (%+.2f %%), "
-                "peak force %.5g / %.5g N (%+.2f %%); axis peak %.5g / %.5g Pa (%+.2f %%), "
-                "axis compressive depth %.5g / %.5g m (%+.2f %%); 3D %lld dofs %.3g s, axisymmetric %d dofs %.3g s\n",
-                r3.average_peak_residual_stress_Pa,
-                r2.peak_residual_stress_Pa,
-                100 * rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa),
-                r3.average_depth_of_peak_m,
-                r2.depth_of_peak_m,
-                100 * rel(r3.average_depth_of_peak_m, r2.depth_of_peak_m),
-                r3.average_compressive_depth_m,
-                r2.compressive_depth_m,
-                100 * rel(r3.average_compressive_depth_m, r2.compressive_depth_m),
-                r3.print_radius_m,
-                0.5 * r2.print_diameter_m,
-                100 * rel(r3.print_radius_m, 0.5 * r2.print_diameter_m),
-                r3.restitution_normal,
-                r2.restitution,
-                100 * rel(r3.restitution_normal, r2.restitution),
-                r3.peak_force_N,
-                r2.peak_force_N,
-                100 * rel(r3.peak_force_N, r2.peak_force_N),
-                r3.peak_residual_stress_Pa,
-                r2.peak_centre_residual_stress_Pa,
-                100 * rel(r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa),
-                r3.compressive_depth_m,
-                r2.compressive_depth_centre_m,
-                100 * rel(r3.compressive_depth_m, r2.compressive_depth_centre_m),
-                r3.dofs,
-                r3.wall_time_s,
-                r2.dofs,
-                r2.wall_time_s);
+    std::printf(
+      "normal impact 3D / axisymmetric, print-averaged sigma_rr: peak %.5g / %.5g Pa (%+.2f %%), "
+      "depth of peak %.4g / %.4g m (%+.2f %%), compressive depth %.5g / %.5g m (%+.2f %%); "
+      "print radius %.4g / %.4g m (%+.2f %%), restitution %.5f / %.5f (%+.2f %%), "
+      "peak force %.5g / %.5g N (%+.2f %%); axis peak %.5g / %.5g Pa (%+.2f %%), "
+      "axis compressive depth %.5g / %.5g m (%+.2f %%); 3D %lld dofs %.3g s, axisymmetric %d dofs %.3g s\n",
+      r3.average_peak_residual_stress_Pa,
+      r2.peak_residual_stress_Pa,
+      100 * rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa),
+      r3.average_depth_of_peak_m,
+      r2.depth_of_peak_m,
+      100 * rel(r3.average_depth_of_peak_m, r2.depth_of_peak_m),
+      r3.average_compressive_depth_m,
+      r2.compressive_depth_m,
+      100 * rel(r3.average_compressive_depth_m, r2.compressive_depth_m),
+      r3.print_radius_m,
+      0.5 * r2.print_diameter_m,
+      100 * rel(r3.print_radius_m, 0.5 * r2.print_diameter_m),
+      r3.restitution_normal,
+      r2.restitution,
+      100 * rel(r3.restitution_normal, r2.restitution),
+      r3.peak_force_N,
+      r2.peak_force_N,
+      100 * rel(r3.peak_force_N, r2.peak_force_N),
+      r3.peak_residual_stress_Pa,
+      r2.peak_centre_residual_stress_Pa,
+      100 * rel(r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa),
+      r3.compressive_depth_m,
+      r2.compressive_depth_centre_m,
+      100 * rel(r3.compressive_depth_m, r2.compressive_depth_centre_m),
+      r3.dofs,
+      r3.wall_time_s,
+      r2.dofs,
+      r2.wall_time_s);
   // measured -6.0 % at 4 cells/a (docs/theory_impact_3d.md): not the 2 % asked
   EXPECT_LT(std::abs(rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa)), 0.08);
   EXPECT_LT(std::abs(rel(r3.average_depth_of_peak_m, r2.depth_of_peak_m)), 0.02);
@@ -216,40 +219,84 @@ TEST(Impact3D, StickSlipLeavesRolling)
 }
 
 // 1 vs 2 ranks (ctest runs them under mpirun -np 2; skipped on one rank):
-// the run on both ranks against the run on each rank alone. The linear
-// solves are exact to round-off (LU-preconditioned GMRES to 1e-12), so the
-// Newton iterates, active sets and steps are those of the serial run.
+// the run on all ranks against the run on rank 0 alone (the other ranks
+// wait for its figures). The linear solves are exact to round-off
+// (LU-preconditioned GMRES to 1e-12), so the Newton iterates, active sets
+// and steps are those of the serial run: measured agreement to 10
+// significant digits (2026-12-13), tolerance 1e-7 relative, far below what
+// one active-set or stick/slip decision taken differently would change
+// (~1e-3). Both runs are of the friction tests' cheap mesh (5049 dofs).
+namespace
+{
+  // The compared figures, in this order.
+  const char *const figure_names[] = {"peak residual stress",
+                                      "depth of peak",
+                                      "compressive depth",
+                                      "averaged peak",
+                                      "averaged depth of peak",
+                                      "averaged compressive depth",
+                                      "restitution",
+                                      "tangential velocity out",
+                                      "spin out",
+                                      "peak force"};
+  constexpr int n_figures          = sizeof(figure_names) / sizeof(figure_names[0]);
+
+  std::vector<double> figures(const Impact3DResult &r)
+  {
+    return {r.peak_residual_stress_Pa,
+            r.depth_of_peak_m,
+            r.compressive_depth_m,
+            r.average_peak_residual_stress_Pa,
+            r.average_depth_of_peak_m,
+            r.average_compressive_depth_m,
+            r.restitution_normal,
+            r.tangential_velocity_out_m_s,
+            r.spin_out_rad_s,
+            r.peak_force_N,
+            double(r.time_steps),
+            double(r.newton_iterations)};
+  }
+} // namespace
+
 void two_ranks_agree_with_one(const std::vector<std::string> &settings)
 {
   if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) < 2)
     GTEST_SKIP() << "needs mpirun -np 2 (ctest runs it so)";
-  const Impact3DParameters p = parameters_3d(with(cheap, settings));
-  const Impact3DResult all   = run(p, MPI_COMM_WORLD);
-  const Impact3DResult one   = run(p, MPI_COMM_SELF);
+  const Impact3DParameters p  = parameters_3d(with(cheap, settings));
+  const Impact3DResult all    = run(p, MPI_COMM_WORLD);
+  const std::vector<double> a = figures(all);
+  std::vector<double> one(a.size(), 0.0);
+  double wall_one = 0;
   if (root())
-    std::printf(
-      "%d ranks / 1 rank: peak residual stress %.10g / %.10g Pa, tangential velocity out %.10g / %.10g "
-      "m/s, restitution %.10g / %.10g, time steps %d / %d, averaged peak %.10g / %.10g Pa, wall %.3g / %.3g s\n",
-      all.mpi_ranks,
-      all.peak_residual_stress_Pa,
-      one.peak_residual_stress_Pa,
-      all.tangential_velocity_out_m_s,
-      one.tangential_velocity_out_m_s,
-      all.restitution_normal,
-      one.restitution_normal,
-      all.time_steps,
-      one.time_steps,
-      all.average_peak_residual_stress_Pa,
-      one.average_peak_residual_stress_Pa,
-      all.wall_time_s,
-      one.wall_time_s);
-  EXPECT_EQ(all.time_steps, one.time_steps);
-  EXPECT_LT(std::abs(rel(all.peak_residual_stress_Pa, one.peak_residual_stress_Pa)), 1e-5);
-  EXPECT_LT(std::abs(rel(all.tangential_velocity_out_m_s, one.tangential_velocity_out_m_s)), 1e-5);
-  EXPECT_LT(std::abs(rel(all.restitution_normal, one.restitution_normal)), 1e-5);
-  EXPECT_LT(std::abs(rel(all.compressive_depth_m, one.compressive_depth_m)), 1e-5);
-  EXPECT_LT(std::abs(rel(all.average_peak_residual_stress_Pa, one.average_peak_residual_stress_Pa)), 1e-5);
-  EXPECT_LT(std::abs(rel(all.average_compressive_depth_m, one.average_compressive_depth_m)), 1e-5);
+    {
+      const Impact3DResult r = run(p, MPI_COMM_SELF);
+      one                    = figures(r);
+      wall_one               = r.wall_time_s;
+    }
+  MPI_Bcast(one.data(), int(one.size()), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  for (int k = 0; k < n_figures; ++k)
+    {
+      if (root())
+        std::printf("%d ranks / 1 rank: %s %.12g / %.12g (%.2e relative)\n",
+                    all.mpi_ranks,
+                    figure_names[k],
+                    a[k],
+                    one[k],
+                    one[k] != 0 ? (a[k] - one[k]) / std::abs(one[k]) : a[k]);
+      // v_t and spin out of the frictionless case: exact (v_t in, 0), compared absolutely
+      EXPECT_LE(std::abs(a[k] - one[k]), 1e-7 * std::max(std::abs(one[k]), 1e-3)) << figure_names[k];
+    }
+  if (root())
+    std::printf("%d ranks / 1 rank: %d / %d time steps, %d / %d Newton iterations, wall %.3g / %.3g s\n",
+                all.mpi_ranks,
+                int(a[n_figures]),
+                int(one[n_figures]),
+                int(a[n_figures + 1]),
+                int(one[n_figures + 1]),
+                all.wall_time_s,
+                wall_one);
+  EXPECT_EQ(a[n_figures], one[n_figures]) << "time steps";
+  EXPECT_EQ(a[n_figures + 1], one[n_figures + 1]) << "Newton iterations";
 }
 
 TEST(Impact3D, TwoRanksAgreeWithOne)
