@@ -4,13 +4,18 @@
 // on all ranks (mpirun -np K) and prints wall time, dofs, memory per dof and
 // the results; --axisymmetric adds the matched axisymmetric run (the error
 // of the normal 3D model against it); the last level is the reference of
-// the error column.
+// the error column. Per level and rank it also prints the CPU time (user +
+// system, getrusage) and the resident memory (now and peak, with the
+// resident size before the first level: the libraries), for strong scaling
+// (docs/theory_impact_3d.md section 3).
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/utilities.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <sys/resource.h>
 #include <vector>
 
 #include "common/parameters.h"
@@ -19,6 +24,23 @@
 
 using namespace usp::impact_fe;
 using namespace usp::impact_fe::three_d;
+
+namespace
+{
+  double cpu_seconds()
+  {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec + 1e-6 * u.ru_stime.tv_usec;
+  }
+  // resident and peak resident memory of this process (MB)
+  std::vector<double> memory_MB()
+  {
+    dealii::Utilities::System::MemoryStats m;
+    dealii::Utilities::System::get_memory_stats(m);
+    return {m.VmRSS / 1024.0, m.VmHWM / 1024.0};
+  }
+} // namespace
 
 int main(int argc, char **argv)
 {
@@ -42,6 +64,10 @@ int main(int argc, char **argv)
     {
       std::vector<Impact3DResult> rs;
       std::vector<ImpactResult> ra;
+      // per level: every rank's CPU time (s), resident and peak memory (MB)
+      std::vector<std::vector<double>> cpu, rss, hwm;
+      const std::vector<double> rss_start =
+        dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, memory_MB()[0]);
       if (levels.empty())
         levels.push_back(-1);
       for (double n : levels)
@@ -53,10 +79,15 @@ int main(int argc, char **argv)
           if (n > 0)
             usp::set_parameter(prm, "Mesh/Cells per contact radius=" + std::to_string(int(n)));
           const Impact3DParameters p = parse_impact_3d_parameters(prm);
+          const double cpu0          = cpu_seconds();
           rs.push_back(simulate_impact_3d(p, MPI_COMM_WORLD, [&](const std::string &l) {
             if (root && (verbose || l.rfind("  step", 0) != 0))
               std::printf("%s\n", l.c_str());
           }));
+          const std::vector<double> m = memory_MB();
+          cpu.push_back(dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, cpu_seconds() - cpu0));
+          rss.push_back(dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, m[0]));
+          hwm.push_back(dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, m[1]));
           if (axi)
             {
               ImpactParameters pa = p.base;
@@ -75,16 +106,54 @@ int main(int argc, char **argv)
               const Impact3DResult &r = rs[i];
               const double ea = axi ? (r.peak_residual_stress_Pa / ra[i].peak_residual_stress_Pa - 1) : 0;
               const double ed = axi ? (r.compressive_depth_m / ra[i].compressive_depth_m - 1) : 0;
-              std::printf("%d %lld %lld %.3g %.3g %.3g %d %d %.4g %.4g %.6g %.6g %.6g %.6g %.6g %.6g %+.4f %+.4f %+.4f\n",
-                          r.mpi_ranks, r.cells, r.dofs, r.wall_time_s, r.time_assembly_s, r.time_solve_s,
-                          r.newton_iterations, r.linear_iterations, r.memory_MB, r.memory_MB * 1048576.0 / r.dofs,
-                          r.peak_residual_stress_Pa, r.peak_residual_stress_yy_Pa, r.compressive_depth_m,
-                          r.restitution_normal, r.tangential_velocity_out_m_s, r.spin_out_rad_s,
-                          r.peak_residual_stress_Pa / ref.peak_residual_stress_Pa - 1, ea, ed);
+              std::printf("%d %lld %lld %.3g %.3g %.3g %d %d %.4g %.4g %.6g %.6g %.6g %.6g %.6g %.6g %+.4f "
+                          "%+.4f %+.4f\n",
+                          r.mpi_ranks,
+                          r.cells,
+                          r.dofs,
+                          r.wall_time_s,
+                          r.time_assembly_s,
+                          r.time_solve_s,
+                          r.newton_iterations,
+                          r.linear_iterations,
+                          r.memory_MB,
+                          r.memory_MB * 1048576.0 / r.dofs,
+                          r.peak_residual_stress_Pa,
+                          r.peak_residual_stress_yy_Pa,
+                          r.compressive_depth_m,
+                          r.restitution_normal,
+                          r.tangential_velocity_out_m_s,
+                          r.spin_out_rad_s,
+                          r.peak_residual_stress_Pa / ref.peak_residual_stress_Pa - 1,
+                          ea,
+                          ed);
+              std::printf("#   level %zu: %d steps, %d LU factorisations; timers (s, rank 0): material %.3g, "
+                          "matrix %.3g, linear solves %.3g, output %.3g\n",
+                          i,
+                          r.time_steps,
+                          r.factorizations,
+                          r.time_assembly_s,
+                          r.time_matrix_s,
+                          r.time_solve_s,
+                          r.time_output_s);
+              for (std::size_t k = 0; k < cpu[i].size(); ++k)
+                std::printf(
+                  "#   level %zu rank %zu: cpu %.3g s, resident %.4g MB (peak %.4g MB, %.4g MB before "
+                  "the first level)\n",
+                  i,
+                  k,
+                  cpu[i][k],
+                  rss[i][k],
+                  hwm[i][k],
+                  rss_start[k]);
               if (axi)
-                std::printf("#   axisymmetric: dofs %d wall %.3g s peak %.6g Pa compressive depth %.6g m restitution %.6g\n",
-                            ra[i].dofs, ra[i].wall_time_s, ra[i].peak_residual_stress_Pa,
-                            ra[i].compressive_depth_m, ra[i].restitution);
+                std::printf("#   axisymmetric: dofs %d wall %.3g s peak %.6g Pa compressive depth %.6g m "
+                            "restitution %.6g\n",
+                            ra[i].dofs,
+                            ra[i].wall_time_s,
+                            ra[i].peak_residual_stress_Pa,
+                            ra[i].compressive_depth_m,
+                            ra[i].restitution);
             }
         }
     }
