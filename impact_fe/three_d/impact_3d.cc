@@ -1306,10 +1306,13 @@ namespace usp::impact_fe::three_d
         w     = w_new;
         al    = al_new;
         F     = Fn_new;
-        // After a cut the step grows back unless Newton was near its limit
-        // (with friction a step takes about 10 iterations at any step size:
-        // a rule that grew only after fast steps never recovered a cut).
-        dt = std::min(dt_base, dt * (its < (3 * b.max_newton_iterations) / 4 ? 1.5 : 1.0));
+        // After a cut the step grows back only after fast Newton steps. With
+        // friction every step takes about 10 iterations, so a cut step stays
+        // small; growing it back regardless (tried: 3/4 of the iteration
+        // limit) ends the low-velocity runs sooner but moves the stick-slip
+        // exit by 5-20 %: the small steps resolve the shot's tangential
+        // oscillation (docs/theory_impact_3d.md section 5).
+        dt    = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
         log(
           format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
           format("v = %.5g m/s, F_t = %.5g N, v_t = %.5g m/s, %.0f Newton iterations", vn, Ft_new, vt, its));
@@ -1362,6 +1365,12 @@ namespace usp::impact_fe::three_d
                                0.5 * inertia * res.spin_out_rad_s * res.spin_out_rad_s;
     res.plastic_work_J    = Utilities::MPI::sum(plastic_work, comm);
     res.frictional_work_J = friction_slip_work;
+    res.friction_dissipative = !(friction_slip_work < -1e-3 * res.kinetic_energy_in_J);
+    if (!res.friction_dissipative)
+      log(format("  warning: friction did net work on the shot (%.4g J of %.4g J in): the tangential results "
+                 "are not trustworthy (stick regularisation, docs/theory_impact_3d.md section 5)",
+                 friction_slip_work,
+                 res.kinetic_energy_in_J));
     res.max_peeq          = Utilities::MPI::max(max_peeq, comm);
     res.print_radius_m    = contact_half_width_at_peak;
     {

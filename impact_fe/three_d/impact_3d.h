@@ -69,6 +69,11 @@ namespace usp::impact_fe::three_d
     int factorizations = 0; // numeric LU factorisations ('Linear solver' = direct)
     int time_steps = 0, newton_iterations = 0, linear_iterations = 0, step_cuts = 0, mpi_ranks = 1;
     bool converged = false;
+    // False when friction did net work on the shot (frictional_work_J below
+    // -1e-3 of the kinetic energy in): Coulomb friction can only dissipate,
+    // so the run's tangential results are not to be trusted
+    // (docs/theory_impact_3d.md section 5, the stick regularisation).
+    bool friction_dissipative = true;
 
     // Profiles on the vertical line below the print centre (depth from 0).
     std::vector<double> depth_m, sigma_xx_centre_Pa, sigma_yy_centre_Pa, sigma_zz_centre_Pa, peeq_centre;

@@ -194,6 +194,7 @@ end
           j.add("dofs", r.dofs).add("cells", r.cells).add("mpi_ranks", r.mpi_ranks);
           j.add("time_steps", r.time_steps).add("newton_iterations", r.newton_iterations);
           j.add("converged", r.converged);
+          j.add("friction_dissipative", r.friction_dissipative);
           j.add("units", units);
           ctx.folder.write_text("summary.json", j.str() + "\n");
           if (ctx.test_output)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <utility>
 
 #include "common/errors.h"
 #include "common/hdf5_file.h"
@@ -45,6 +46,37 @@ namespace
     mp.transition_layers      = 2;
     mp.steps_per_contact_time = 20;
     return mp;
+  }
+
+  // Two runs of the same impact: the largest difference of their patch
+  // profiles (sigma_xx, sigma_yy) and the peak |sigma_xx| of the first,
+  // printed with their restitutions and Newton iterations (on rank 0).
+  std::pair<double, double> agreement(const char *what,
+                                      const ImpactOutcome &oa,
+                                      const PatchProfiles &a,
+                                      const ImpactOutcome &ob,
+                                      const PatchProfiles &b)
+  {
+    double peak = 0, diff = 0;
+    for (std::size_t i = 0; i < a.sigma_xx_Pa.size(); ++i)
+      {
+        peak = std::max(peak, std::abs(a.sigma_xx_Pa[i]));
+        diff = std::max({diff,
+                         std::abs(a.sigma_xx_Pa[i] - b.sigma_xx_Pa[i]),
+                         std::abs(a.sigma_yy_Pa[i] - b.sigma_yy_Pa[i])});
+      }
+    if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+      std::printf(
+        "%s: restitution %.10f / %.10f, %d / %d Newton iterations, largest profile difference %.3g Pa "
+        "of a %.4g Pa peak\n",
+        what,
+        oa.restitution,
+        ob.restitution,
+        oa.newton_iterations,
+        ob.newton_iterations,
+        diff,
+        peak);
+    return {diff, peak};
   }
 } // namespace
 
@@ -150,23 +182,7 @@ TEST(ImpactPatch, RestartedSequenceMatchesUninterrupted)
   resumed.load_state(file);
   const ImpactOutcome r2    = resumed.impact(0.6 * a, 0.2 * a, v);
   const PatchProfiles again = resumed.patch_average();
-  double peak = 0, diff = 0;
-  for (std::size_t i = 0; i < whole.sigma_xx_Pa.size(); ++i)
-    {
-      peak = std::max(peak, std::abs(whole.sigma_xx_Pa[i]));
-      diff = std::max({diff,
-                       std::abs(whole.sigma_xx_Pa[i] - again.sigma_xx_Pa[i]),
-                       std::abs(whole.sigma_yy_Pa[i] - again.sigma_yy_Pa[i])});
-    }
-  std::printf(
-    "restart after impact 1: second impact restitution %.10f / %.10f, %d / %d Newton iterations; largest "
-    "profile difference %.3g Pa of a %.4g Pa peak\n",
-    o2.restitution,
-    r2.restitution,
-    o2.newton_iterations,
-    r2.newton_iterations,
-    diff,
-    peak);
+  const auto [diff, peak]   = agreement("restart after impact 1, second impact", o2, whole, r2, again);
   // The restart carries the whole state, so the same operations run on the
   // same numbers: equal to round-off (a state without the plastic history
   // or the displacement changes the second impact by per cents).
@@ -293,25 +309,9 @@ TEST(ImpactPatch, TwoRanksAgreeWithOne)
     const ImpactOutcome o = model.impact(0.3 * a, -0.2 * a, v);
     return std::make_pair(o, model.patch_average());
   };
-  const auto [o2, p2] = run(MPI_COMM_WORLD);
-  const auto [o1, p1] = run(MPI_COMM_SELF);
-  double peak = 0, diff = 0;
-  for (std::size_t i = 0; i < p1.sigma_xx_Pa.size(); ++i)
-    {
-      peak = std::max(peak, std::abs(p1.sigma_xx_Pa[i]));
-      diff = std::max({diff,
-                       std::abs(p1.sigma_xx_Pa[i] - p2.sigma_xx_Pa[i]),
-                       std::abs(p1.sigma_yy_Pa[i] - p2.sigma_yy_Pa[i])});
-    }
-  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
-    std::printf("2 ranks / 1 rank: restitution %.10f / %.10f, %d / %d Newton iterations, largest profile "
-                "difference %.3g Pa of a %.4g Pa peak\n",
-                o2.restitution,
-                o1.restitution,
-                o2.newton_iterations,
-                o1.newton_iterations,
-                diff,
-                peak);
+  const auto [o2, p2]     = run(MPI_COMM_WORLD);
+  const auto [o1, p1]     = run(MPI_COMM_SELF);
+  const auto [diff, peak] = agreement("2 ranks / 1 rank", o2, p2, o1, p1);
   // GMRES stops at 1e-8 of the right-hand side with a partition-dependent
   // AMG, Newton at 1e-6: differences far below 1e-5 of the peak.
   EXPECT_GT(peak, 1e7);
