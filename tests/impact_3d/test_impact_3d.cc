@@ -99,39 +99,40 @@ TEST(Impact3D, NormalImpactMatchesAxisymmetric)
   pa.target_size             = r3.target_half_width_m / r3.estimated_contact_radius_m;
   const ImpactResult r2      = simulate_impact(pa, p.impact_speed_m_s);
   if (root())
-    std::printf("normal impact 3D / axisymmetric, print-averaged sigma_rr: peak %.5g / %.5g Pa (%+.2f %%), "
-                "depth of peak %.4g / %.4g m (%+.2f %%), compressive depth %.5g / %.5g m (%+.2f %%); "
-                "print radius %.4g / %.4g m (%+.2f %%), restitution %.5f / %.5f (%+.2f %%), "
-                "peak force %.5g / %.5g N (%+.2f %%); axis peak %.5g / %.5g Pa (%+.2f %%), "
-                "axis compressive depth %.5g / %.5g m (%+.2f %%); 3D %lld dofs %.3g s, axisymmetric %d dofs %.3g s\n",
-                r3.average_peak_residual_stress_Pa,
-                r2.peak_residual_stress_Pa,
-                100 * rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa),
-                r3.average_depth_of_peak_m,
-                r2.depth_of_peak_m,
-                100 * rel(r3.average_depth_of_peak_m, r2.depth_of_peak_m),
-                r3.average_compressive_depth_m,
-                r2.compressive_depth_m,
-                100 * rel(r3.average_compressive_depth_m, r2.compressive_depth_m),
-                r3.print_radius_m,
-                0.5 * r2.print_diameter_m,
-                100 * rel(r3.print_radius_m, 0.5 * r2.print_diameter_m),
-                r3.restitution_normal,
-                r2.restitution,
-                100 * rel(r3.restitution_normal, r2.restitution),
-                r3.peak_force_N,
-                r2.peak_force_N,
-                100 * rel(r3.peak_force_N, r2.peak_force_N),
-                r3.peak_residual_stress_Pa,
-                r2.peak_centre_residual_stress_Pa,
-                100 * rel(r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa),
-                r3.compressive_depth_m,
-                r2.compressive_depth_centre_m,
-                100 * rel(r3.compressive_depth_m, r2.compressive_depth_centre_m),
-                r3.dofs,
-                r3.wall_time_s,
-                r2.dofs,
-                r2.wall_time_s);
+    std::printf(
+      "normal impact 3D / axisymmetric, print-averaged sigma_rr: peak %.5g / %.5g Pa (%+.2f %%), "
+      "depth of peak %.4g / %.4g m (%+.2f %%), compressive depth %.5g / %.5g m (%+.2f %%); "
+      "print radius %.4g / %.4g m (%+.2f %%), restitution %.5f / %.5f (%+.2f %%), "
+      "peak force %.5g / %.5g N (%+.2f %%); axis peak %.5g / %.5g Pa (%+.2f %%), "
+      "axis compressive depth %.5g / %.5g m (%+.2f %%); 3D %lld dofs %.3g s, axisymmetric %d dofs %.3g s\n",
+      r3.average_peak_residual_stress_Pa,
+      r2.peak_residual_stress_Pa,
+      100 * rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa),
+      r3.average_depth_of_peak_m,
+      r2.depth_of_peak_m,
+      100 * rel(r3.average_depth_of_peak_m, r2.depth_of_peak_m),
+      r3.average_compressive_depth_m,
+      r2.compressive_depth_m,
+      100 * rel(r3.average_compressive_depth_m, r2.compressive_depth_m),
+      r3.print_radius_m,
+      0.5 * r2.print_diameter_m,
+      100 * rel(r3.print_radius_m, 0.5 * r2.print_diameter_m),
+      r3.restitution_normal,
+      r2.restitution,
+      100 * rel(r3.restitution_normal, r2.restitution),
+      r3.peak_force_N,
+      r2.peak_force_N,
+      100 * rel(r3.peak_force_N, r2.peak_force_N),
+      r3.peak_residual_stress_Pa,
+      r2.peak_centre_residual_stress_Pa,
+      100 * rel(r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa),
+      r3.compressive_depth_m,
+      r2.compressive_depth_centre_m,
+      100 * rel(r3.compressive_depth_m, r2.compressive_depth_centre_m),
+      r3.dofs,
+      r3.wall_time_s,
+      r2.dofs,
+      r2.wall_time_s);
   EXPECT_LT(std::abs(rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa)), 0.02);
   EXPECT_LT(std::abs(rel(r3.average_depth_of_peak_m, r2.depth_of_peak_m)), 0.02);
   EXPECT_LT(std::abs(rel(r3.average_compressive_depth_m, r2.compressive_depth_m)), 0.02);
@@ -144,6 +145,42 @@ TEST(Impact3D, NormalImpactMatchesAxisymmetric)
   EXPECT_LT(std::abs(rel(r3.peak_residual_stress_yy_Pa, r3.peak_residual_stress_Pa)), 0.02);
   EXPECT_LT(std::abs(rel(r3.average_peak_sigma_yy_Pa, r3.average_peak_sigma_xx_Pa)), 0.01);
   EXPECT_NEAR(r3.tangential_velocity_out_m_s, 0.0, 1e-9);
+}
+
+// Hard case of the friction solver: a normal impact with friction must stay
+// symmetric (no tangential velocity, no spin) and friction must dissipate.
+// At 10 m/s, mu = 0.2, the default stick stiffness 100 is unstable (the
+// tangential force grows from round-off about 100x a step: v_t out
+// -0.22 m/s, friction doing work on the shot, docs/theory_impact_3d.md
+// section 5) and the run must say so (friction_dissipative false); with
+// stiffness 10 it stays symmetric (measured v_t out 1e-8 m/s, +7.1e-6 J
+// dissipated).
+TEST(Impact3D, NormalImpactWithFrictionStaysSymmetric)
+{
+  const std::vector<std::string> normal = with(coarse,
+                                               {"Mesh/Cells per contact radius=3",
+                                                "Time stepping/Steps per contact time=20",
+                                                "Impact velocity=10",
+                                                "Three-d/Incidence angle=0",
+                                                "Three-d/Friction coefficient=0.2"});
+  const Impact3DResult soft             = run(parameters_3d(with(normal, {"Three-d/Stick stiffness=10"})));
+  const Impact3DResult stiff            = run(parameters_3d(normal));
+  if (root())
+    std::printf("normal impact with friction, 10 m/s: stick stiffness 10: v_t out %.3g m/s, spin %.3g rad/s, "
+                "frictional work %.4g J (%s); stiffness 100: v_t out %.3g m/s, frictional work %.4g J (%s)\n",
+                soft.tangential_velocity_out_m_s,
+                soft.spin_out_rad_s,
+                soft.frictional_work_J,
+                soft.friction_dissipative ? "dissipative" : "NOT dissipative",
+                stiff.tangential_velocity_out_m_s,
+                stiff.frictional_work_J,
+                stiff.friction_dissipative ? "dissipative" : "NOT dissipative");
+  EXPECT_LT(std::abs(soft.tangential_velocity_out_m_s), 1e-6);
+  EXPECT_LT(std::abs(parameters_3d(normal).base.shot_radius() * soft.spin_out_rad_s), 1e-6); // R omega, m/s
+  EXPECT_GE(soft.frictional_work_J, 0);
+  EXPECT_TRUE(soft.friction_dissipative);
+  // the detector: the unstable setting is flagged
+  EXPECT_FALSE(stiff.friction_dissipative);
 }
 
 // Frictionless oblique impact: no tangential force, so the tangential
