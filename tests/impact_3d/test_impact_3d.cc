@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <string>
 #include <vector>
 
 #include "common/parameters.h"
@@ -99,40 +100,29 @@ TEST(Impact3D, NormalImpactMatchesAxisymmetric)
   pa.target_size             = r3.target_half_width_m / r3.estimated_contact_radius_m;
   const ImpactResult r2      = simulate_impact(pa, p.impact_speed_m_s);
   if (root())
-    std::printf(
-      "normal impact 3D / axisymmetric, print-averaged sigma_rr: peak %.5g / %.5g Pa (%+.2f %%), "
-      "depth of peak %.4g / %.4g m (%+.2f %%), compressive depth %.5g / %.5g m (%+.2f %%); "
-      "print radius %.4g / %.4g m (%+.2f %%), restitution %.5f / %.5f (%+.2f %%), "
-      "peak force %.5g / %.5g N (%+.2f %%); axis peak %.5g / %.5g Pa (%+.2f %%), "
-      "axis compressive depth %.5g / %.5g m (%+.2f %%); 3D %lld dofs %.3g s, axisymmetric %d dofs %.3g s\n",
-      r3.average_peak_residual_stress_Pa,
-      r2.peak_residual_stress_Pa,
-      100 * rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa),
-      r3.average_depth_of_peak_m,
-      r2.depth_of_peak_m,
-      100 * rel(r3.average_depth_of_peak_m, r2.depth_of_peak_m),
-      r3.average_compressive_depth_m,
-      r2.compressive_depth_m,
-      100 * rel(r3.average_compressive_depth_m, r2.compressive_depth_m),
-      r3.print_radius_m,
-      0.5 * r2.print_diameter_m,
-      100 * rel(r3.print_radius_m, 0.5 * r2.print_diameter_m),
-      r3.restitution_normal,
-      r2.restitution,
-      100 * rel(r3.restitution_normal, r2.restitution),
-      r3.peak_force_N,
-      r2.peak_force_N,
-      100 * rel(r3.peak_force_N, r2.peak_force_N),
-      r3.peak_residual_stress_Pa,
-      r2.peak_centre_residual_stress_Pa,
-      100 * rel(r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa),
-      r3.compressive_depth_m,
-      r2.compressive_depth_centre_m,
-      100 * rel(r3.compressive_depth_m, r2.compressive_depth_centre_m),
-      r3.dofs,
-      r3.wall_time_s,
-      r2.dofs,
-      r2.wall_time_s);
+    {
+      // "name a / b unit (+x.xx %)" for each pair, 3D first
+      std::string line = "normal impact 3D / axisymmetric, print-averaged sigma_rr:";
+      auto pair        = [&](const char *name, double a, double b, const char *unit) {
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), " %s %.5g / %.5g %s (%+.2f %%);", name, a, b, unit, 100 * rel(a, b));
+        line += buf;
+      };
+      pair("peak", r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa, "Pa");
+      pair("depth of peak", r3.average_depth_of_peak_m, r2.depth_of_peak_m, "m");
+      pair("compressive depth", r3.average_compressive_depth_m, r2.compressive_depth_m, "m");
+      pair("print radius", r3.print_radius_m, 0.5 * r2.print_diameter_m, "m");
+      pair("restitution", r3.restitution_normal, r2.restitution, "");
+      pair("peak force", r3.peak_force_N, r2.peak_force_N, "N");
+      pair("axis peak", r3.peak_residual_stress_Pa, r2.peak_centre_residual_stress_Pa, "Pa");
+      pair("axis compressive depth", r3.compressive_depth_m, r2.compressive_depth_centre_m, "m");
+      std::printf("%s 3D %lld dofs %.3g s, axisymmetric %d dofs %.3g s\n",
+                  line.c_str(),
+                  r3.dofs,
+                  r3.wall_time_s,
+                  r2.dofs,
+                  r2.wall_time_s);
+    }
   EXPECT_LT(std::abs(rel(r3.average_peak_residual_stress_Pa, r2.peak_residual_stress_Pa)), 0.02);
   EXPECT_LT(std::abs(rel(r3.average_depth_of_peak_m, r2.depth_of_peak_m)), 0.02);
   EXPECT_LT(std::abs(rel(r3.average_compressive_depth_m, r2.compressive_depth_m)), 0.02);
