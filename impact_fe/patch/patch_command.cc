@@ -804,26 +804,28 @@ end
         h5.set_attribute("patch_size_m", L);
         h5.set_attribute("impact_square_m", S);
         h5.set_attribute("chamber_record", record);
-        h5.write("sequence/time_s",
-                 std::vector<double>(seq.time_s.begin(), seq.time_s.begin() + n),
-                 "s",
-                 "chamber time of each impact of the sequence");
-        h5.write("sequence/x_m",
-                 std::vector<double>(seq.x_m.begin(), seq.x_m.begin() + n),
-                 "m",
-                 "impact point x in the patch (mapped from the record)");
-        h5.write("sequence/y_m",
-                 std::vector<double>(seq.y_m.begin(), seq.y_m.begin() + n),
-                 "m",
-                 "impact point y in the patch (mapped from the record)");
-        h5.write("sequence/normal_velocity_m_s",
-                 std::vector<double>(seq.normal_velocity_m_s.begin(), seq.normal_velocity_m_s.begin() + n),
-                 "m/s",
-                 "normal impact velocity (the only velocity component used)");
-        h5.write("sequence/angle_deg",
-                 std::vector<double>(seq.angle_deg.begin(), seq.angle_deg.begin() + n),
-                 "deg",
-                 "recorded incidence angle (not used: normal impacts)");
+        {
+          struct Column
+          {
+            const char *name;
+            const std::vector<double> &values;
+            const char *units, *what;
+          };
+          const Column columns[] = {
+            {"time_s", seq.time_s, "s", "chamber time of each impact of the sequence"},
+            {"x_m", seq.x_m, "m", "impact point x in the patch (mapped from the record)"},
+            {"y_m", seq.y_m, "m", "impact point y in the patch (mapped from the record)"},
+            {"normal_velocity_m_s",
+             seq.normal_velocity_m_s,
+             "m/s",
+             "normal impact velocity (the only velocity component used)"},
+            {"angle_deg", seq.angle_deg, "deg", "recorded incidence angle (not used: normal impacts)"}};
+          for (const Column &c : columns)
+            h5.write(std::string("sequence/") + c.name,
+                     std::vector<double>(c.values.begin(), c.values.begin() + n),
+                     c.units,
+                     c.what);
+        }
         h5.write(
           "sequence/print_diameter_m",
           print_d,
