@@ -148,6 +148,20 @@ end
     using namespace dealii::Patterns;
     prm.enter_subsection("Impact");
     declare_impact_parameters(prm);
+    // The patch's own default (a second declaration overrides the first's
+    // default): its Q1 hexahedra at 3 cells per contact radius lock in
+    // plastic flow with pointwise volumetric strains.
+    prm.enter_subsection("Mesh");
+    prm.declare_entry("Volumetric strain",
+                      "cell mean",
+                      Selection("pointwise|cell mean"),
+                      "Volumetric strain of the target at the quadrature points, in the patch and in its "
+                      "axisymmetric references: pointwise (full integration) or its cell mean (B-bar, mean "
+                      "dilatation). The patch's default is the cell mean: with pointwise strains its Q1 "
+                      "hexahedra at 3 cells per contact radius lock volumetrically and one impact's "
+                      "print-averaged peak is 36 % too compressive, with the cell mean 4 % "
+                      "(docs/theory_patch.md, Validation).");
+    prm.leave_subsection();
     prm.leave_subsection();
     prm.enter_subsection("Patch");
     prm.declare_entry(

@@ -47,6 +47,7 @@
 
 #include "common/errors.h"
 #include "impact_fe/j2_plasticity.h"
+#include "impact_fe/solid_cell.h"
 
 namespace usp::impact_fe::patch
 {
@@ -298,19 +299,22 @@ namespace usp::impact_fe::patch
 
   bool PatchModel::Impl::assemble(double dt)
   {
+    // The cell terms, with the optional cell-mean volumetric strain
+    // ('Mesh/Volumetric strain = cell mean'), are impact_fe/solid_cell.h's.
     FEValues<dim> fe_values(mapping, fe, quadrature, update_gradients | update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell(), nq = quadrature.size();
     FullMatrix<double> cell_matrix(n, n);
     Vector<double> cell_f(n), u_local(n);
     std::vector<types::global_dof_index> dofs(n);
-    std::vector<unsigned int> comp(n);
-    for (unsigned int i = 0; i < n; ++i)
-      comp[i] = fe.system_to_component_index(i).first;
-    std::vector<Tensor<1, dim>> g(n);
-    std::vector<std::array<double, 9>> H(n);
-    double C[3][3][3][3];
-    Tensor4 tangent;
-    bool failed   = false;
+    SolidCell solid(fe, nq, b.mean_dilatation);
+    bool failed                  = false;
+    std::size_t k0               = 0;
+    const CellStress cell_stress = [&](unsigned int q, const Tensor2 &eps, Tensor4 &tangent) {
+      const std::size_t k = k0 + q;
+      qp_weight[k]        = fe_values.JxW(q);
+      stress_trial[k]     = stress(eps, k, dt, tangent, failed);
+      return stress_trial[k];
+    };
     system_matrix = 0;
     f_int         = 0;
     for (const auto &cell : dof_handler.active_cell_iterators())
@@ -319,47 +323,8 @@ namespace usp::impact_fe::patch
           fe_values.reinit(cell);
           cell->get_dof_indices(dofs);
           cell->get_dof_values(u, u_local);
-          cell_matrix = 0;
-          cell_f      = 0;
-          for (unsigned int q = 0; q < nq; ++q)
-            {
-              const std::size_t k = cell->active_cell_index() * nq + q;
-              const double w      = fe_values.JxW(q);
-              qp_weight[k]        = w;
-              Tensor<2, dim> grad_u;
-              for (unsigned int i = 0; i < n; ++i)
-                {
-                  g[i] = fe_values.shape_grad_component(i, q, comp[i]);
-                  grad_u[comp[i]] += u_local(i) * g[i];
-                }
-              const Tensor2 sigma = stress(symmetrize(grad_u), k, dt, tangent, failed);
-              stress_trial[k]     = sigma;
-              for (int a = 0; a < 3; ++a)
-                for (int bb = 0; bb < 3; ++bb)
-                  for (int c = 0; c < 3; ++c)
-                    for (int d = 0; d < 3; ++d)
-                      C[a][bb][c][d] = tangent[a][bb][c][d];
-              for (unsigned int i = 0; i < n; ++i)
-                {
-                  double fi = 0;
-                  for (int a = 0; a < 3; ++a)
-                    fi += sigma[comp[i]][a] * g[i][a];
-                  cell_f(i) += fi * w;
-                }
-              for (unsigned int j = 0; j < n; ++j)
-                for (int ci = 0; ci < 3; ++ci)
-                  for (int a = 0; a < 3; ++a)
-                    {
-                      const double *Cc = C[ci][a][comp[j]];
-                      H[j][3 * ci + a] = (Cc[0] * g[j][0] + Cc[1] * g[j][1] + Cc[2] * g[j][2]) * w;
-                    }
-              for (unsigned int i = 0; i < n; ++i)
-                {
-                  const int o = 3 * comp[i];
-                  for (unsigned int j = 0; j < n; ++j)
-                    cell_matrix(i, j) += g[i][0] * H[j][o] + g[i][1] * H[j][o + 1] + g[i][2] * H[j][o + 2];
-                }
-            }
+          k0 = cell->active_cell_index() * nq;
+          solid.assemble(fe_values, u_local, cell_stress, cell_f, &cell_matrix);
           hanging.distribute_local_to_global(cell_matrix, cell_f, dofs, system_matrix, f_int);
         }
     system_matrix.compress(VectorOperation::add);

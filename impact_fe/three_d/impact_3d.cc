@@ -69,6 +69,7 @@
 
 #include "common/errors.h"
 #include "impact_fe/j2_plasticity.h"
+#include "impact_fe/solid_cell.h"
 
 namespace usp::impact_fe::three_d
 {
@@ -396,149 +397,42 @@ namespace usp::impact_fe::three_d
   {
     // Internal forces f_int (hanging nodes condensed) at u; the cell tangents
     // are kept for the assembly of the Newton matrix (assemble_matrix()).
-    // Shape function i (component c_i, gradient g_i) has the strain
-    // sym(e_ci (x) g_i); with 'Volumetric strain = cell mean' (B-bar, mean
-    // dilatation) its volumetric part g_i[c_i] is replaced by the cell mean
-    // vbar_i: eps_i = sym(e_ci (x) g_i) + d_i/3 1, d_i = vbar_i - g_i[c_i],
-    // and K_ij = eps_i : C : eps_j.
+    // The cell terms, with the optional cell-mean volumetric strain
+    // ('Volumetric strain = cell mean'), are impact_fe/solid_cell.h's.
     FEValues<dim> fe_values(mapping, fe, quadrature, update_gradients | update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell(), nq = quadrature.size();
-    const bool bbar = b.mean_dilatation;
     FullMatrix<double> cell_matrix(n, n);
     Vector<double> cell_f(n), u_local(n);
     std::vector<types::global_dof_index> dofs(n);
-    std::vector<unsigned int> comp(n);
-    for (unsigned int i = 0; i < n; ++i)
-      comp[i] = fe.system_to_component_index(i).first;
-    std::vector<Tensor<1, dim>> g(n), gq(n * nq);
-    std::vector<std::array<double, 9>> H(n);
-    std::vector<double> vbar(n), dvol(n), Ai(n), Bj(n);
-    double C[3][3][3][3];
-    Tensor4 tangent;
-    bool failed = false;
-    f_int       = 0;
+    SolidCell solid(fe, nq, b.mean_dilatation);
+    bool failed             = false;
+    std::size_t k0          = 0;
+    const CellStress stress = [&](unsigned int q, const Tensor2 &eps, Tensor4 &tangent) {
+      const std::size_t k = k0 + q;
+      qp_weight[k]        = fe_values.JxW(q);
+      Tensor2 sigma;
+      try
+        {
+          sigma = material.project_to_yield_surface(eps, history[k], dt, trial[k], &tangent);
+        }
+      catch (const SolverError &)
+        {
+          failed  = true;
+          tangent = material.elastic_tangent();
+          sigma   = tangent * eps;
+        }
+      stress_trial[k] = sigma;
+      return sigma;
+    };
+    f_int = 0;
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           fe_values.reinit(cell);
           cell->get_dof_indices(dofs);
           cell->get_dof_values(u, u_local);
-          cell_matrix      = 0;
-          cell_f           = 0;
-          double theta_bar = 0;
-          for (unsigned int q = 0; q < nq; ++q)
-            for (unsigned int i = 0; i < n; ++i)
-              gq[q * n + i] = fe_values.shape_grad_component(i, q, comp[i]);
-          if (bbar)
-            {
-              double volume = 0;
-              std::fill(vbar.begin(), vbar.end(), 0.0);
-              for (unsigned int q = 0; q < nq; ++q)
-                {
-                  volume += fe_values.JxW(q);
-                  for (unsigned int i = 0; i < n; ++i)
-                    vbar[i] += gq[q * n + i][comp[i]] * fe_values.JxW(q);
-                }
-              for (unsigned int i = 0; i < n; ++i)
-                {
-                  vbar[i] /= volume;
-                  theta_bar += u_local(i) * vbar[i];
-                }
-            }
-          for (unsigned int q = 0; q < nq; ++q)
-            {
-              const std::size_t k = cell->active_cell_index() * nq + q;
-              const double w      = fe_values.JxW(q);
-              qp_weight[k]        = w;
-              Tensor<2, dim> grad_u;
-              for (unsigned int i = 0; i < n; ++i)
-                {
-                  g[i] = gq[q * n + i];
-                  grad_u[comp[i]] += u_local(i) * g[i];
-                  if (bbar)
-                    dvol[i] = vbar[i] - g[i][comp[i]];
-                }
-              Tensor2 eps = symmetrize(grad_u);
-              if (bbar)
-                {
-                  const double dt3 = (theta_bar - trace(grad_u)) / 3;
-                  for (int a = 0; a < 3; ++a)
-                    eps[a][a] += dt3;
-                }
-              Tensor2 sigma;
-              try
-                {
-                  sigma = material.project_to_yield_surface(eps, history[k], dt, trial[k], &tangent);
-                }
-              catch (const SolverError &)
-                {
-                  failed  = true;
-                  tangent = material.elastic_tangent();
-                  sigma   = tangent * eps;
-                }
-              stress_trial[k] = sigma;
-              for (int a = 0; a < 3; ++a)
-                for (int bb = 0; bb < 3; ++bb)
-                  for (int c = 0; c < 3; ++c)
-                    for (int d = 0; d < 3; ++d)
-                      C[a][bb][c][d] = tangent[a][bb][c][d];
-              const double tr_sigma = trace(sigma);
-              for (unsigned int i = 0; i < n; ++i)
-                {
-                  double fi = 0;
-                  for (int a = 0; a < 3; ++a)
-                    fi += sigma[comp[i]][a] * g[i][a];
-                  if (bbar)
-                    fi += tr_sigma * dvol[i] / 3;
-                  cell_f(i) += fi * w;
-                }
-              // K_ij = g_i[a] C[c_i][a][c_j][b] g_j[b]
-              for (unsigned int j = 0; j < n; ++j)
-                for (int ci = 0; ci < 3; ++ci)
-                  for (int a = 0; a < 3; ++a)
-                    {
-                      const double *Cc = C[ci][a][comp[j]];
-                      H[j][3 * ci + a] = (Cc[0] * g[j][0] + Cc[1] * g[j][1] + Cc[2] * g[j][2]) * w;
-                    }
-              for (unsigned int i = 0; i < n; ++i)
-                {
-                  const int o = 3 * comp[i];
-                  for (unsigned int j = 0; j < n; ++j)
-                    cell_matrix(i, j) += g[i][0] * H[j][o] + g[i][1] * H[j][o + 1] + g[i][2] * H[j][o + 2];
-                }
-              if (bbar)
-                {
-                  // + d_j/3 g_i[a] C[c_i][a][k][k] + d_i/3 C[k][k][c_j][b] g_j[b] + d_i d_j/9 C[k][k][l][l]
-                  double CII = 0;
-                  for (int kk = 0; kk < 3; ++kk)
-                    for (int l = 0; l < 3; ++l)
-                      CII += C[kk][kk][l][l];
-                  for (unsigned int i = 0; i < n; ++i)
-                    {
-                      Ai[i] = 0;
-                      Bj[i] = 0;
-                      for (int a = 0; a < 3; ++a)
-                        for (int kk = 0; kk < 3; ++kk)
-                          {
-                            Ai[i] += g[i][a] * C[comp[i]][a][kk][kk];
-                            Bj[i] += C[kk][kk][comp[i]][a] * g[i][a];
-                          }
-                    }
-                  // two rank-one updates: (w A_i/3) d_j + (w d_i/3) (B_j + d_j CII/3)
-                  for (unsigned int i = 0; i < n; ++i)
-                    {
-                      Ai[i] *= w / 3;
-                      Bj[i] += dvol[i] * CII / 3;
-                    }
-                  for (unsigned int i = 0; i < n; ++i)
-                    {
-                      double *row     = &cell_matrix(i, 0);
-                      const double ai = Ai[i], di = w * dvol[i] / 3;
-                      for (unsigned int j = 0; j < n; ++j)
-                        row[j] += ai * dvol[j] + di * Bj[j];
-                    }
-                }
-            }
+          k0 = cell->active_cell_index() * nq;
+          solid.assemble(fe_values, u_local, stress, cell_f, &cell_matrix);
           hanging.distribute_local_to_global(cell_f, dofs, f_int);
           const std::size_t c = cell->active_cell_index();
           std::copy(&cell_matrix(0, 0), &cell_matrix(0, 0) + n * n, cell_tangent.begin() + c * n * n);
@@ -1312,7 +1206,7 @@ namespace usp::impact_fe::three_d
         // limit) ends the low-velocity runs sooner but moves the stick-slip
         // exit by 5-20 %: the small steps resolve the shot's tangential
         // oscillation (docs/theory_impact_3d.md section 5).
-        dt    = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
+        dt = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
         log(
           format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
           format("v = %.5g m/s, F_t = %.5g N, v_t = %.5g m/s, %.0f Newton iterations", vn, Ft_new, vt, its));
@@ -1363,16 +1257,16 @@ namespace usp::impact_fe::three_d
                                  (res.normal_velocity_out_m_s * res.normal_velocity_out_m_s +
                                   res.tangential_velocity_out_m_s * res.tangential_velocity_out_m_s) +
                                0.5 * inertia * res.spin_out_rad_s * res.spin_out_rad_s;
-    res.plastic_work_J    = Utilities::MPI::sum(plastic_work, comm);
-    res.frictional_work_J = friction_slip_work;
+    res.plastic_work_J       = Utilities::MPI::sum(plastic_work, comm);
+    res.frictional_work_J    = friction_slip_work;
     res.friction_dissipative = !(friction_slip_work < -1e-3 * res.kinetic_energy_in_J);
     if (!res.friction_dissipative)
       log(format("  warning: friction did net work on the shot (%.4g J of %.4g J in): the tangential results "
                  "are not trustworthy (stick regularisation, docs/theory_impact_3d.md section 5)",
                  friction_slip_work,
                  res.kinetic_energy_in_J));
-    res.max_peeq          = Utilities::MPI::max(max_peeq, comm);
-    res.print_radius_m    = contact_half_width_at_peak;
+    res.max_peeq       = Utilities::MPI::max(max_peeq, comm);
+    res.print_radius_m = contact_half_width_at_peak;
     {
       const auto t0 = std::chrono::steady_clock::now();
       extract(res, vtu_dir, vtu_base);

@@ -29,6 +29,7 @@ namespace
     declare_impact_parameters(prm);
     usp::set_parameter(prm, "Output/Profile points=41");
     usp::set_parameter(prm, "Output/Profile depth=8e-4");
+    usp::set_parameter(prm, "Mesh/Volumetric strain=cell mean"); // the patch's default
     return parse_impact_parameters(prm);
   }
 
@@ -117,13 +118,11 @@ TEST(ImpactPatch, OneImpactMatchesAxisymmetric)
               model.n_dofs(),
               o.wall_time_s);
   // Tolerances from the measured differences at 3 cells per contact radius
-  // (docs/theory_patch.md): peak +36.1 %, compressive depth 2.3 %,
-  // restitution 0.9 %. The peak is a local value that Q1 hexahedra this
-  // coarse overshoot (the 3D single-impact model measured +43 % at 3 and
-  // +24 % at 4 cells/a against the axisymmetric model, docs/theory_impact_3d.md);
-  // the integral measures agree within a few per cent.
-  EXPECT_LT(peak_err, 0.45);
-  EXPECT_LT(depth_err, 0.05);
+  // with the cell-mean volumetric strain (docs/theory_patch.md): peak
+  // -4.3 %, compressive depth 4.0 %, restitution 1.4 %. With pointwise
+  // volumetric strains the Q1 hexahedra lock and the peak is +36 % off.
+  EXPECT_LT(peak_err, 0.08);
+  EXPECT_LT(depth_err, 0.06);
   EXPECT_LT(rest_err, 0.03);
 }
 
