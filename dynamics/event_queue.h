@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include "dynamics/aligned_allocator.h"
+
 namespace usp::dynamics
 {
   enum class EventType : std::uint8_t
@@ -33,6 +35,7 @@ namespace usp::dynamics
     std::uint32_t partner_count; // partner's counter (pair events)
     EventType type;
   };
+  static_assert(sizeof(Event) == 32, "two events per cache line");
 
   class EventQueue
   {
@@ -161,13 +164,13 @@ namespace usp::dynamics
       update(i);
     }
     /// Pending events by particle (time +inf: none).
-    const std::vector<Event> &entries() const
+    const AlignedVector<Event> &entries() const
     {
       return pending;
     }
-    void assign(std::vector<Event> events)
+    void assign(const std::vector<Event> &events)
     {
-      pending = std::move(events);
+      pending.assign(events.begin(), events.end());
       rebuild();
     }
 
@@ -242,7 +245,7 @@ namespace usp::dynamics
           tree[k] = winner;
         }
     }
-    std::vector<Event> pending;
+    AlignedVector<Event> pending; // 32 bytes each: on a cache line, never across two
     std::vector<Group> groups;
     std::vector<Node> tree;
     std::size_t leaves = 1;

@@ -63,7 +63,10 @@ namespace usp::dynamics
     const double volume  = box[0] * box[1] * box[2];
     const double packing = prm.shot_count * M_PI / 6.0 * diameter * diameter * diameter / volume;
     use_lists            = prm.neighbour_shell > 0 || (prm.neighbour_shell == 0 && packing >= list_packing);
-    shell                = prm.neighbour_shell > 0 ? prm.neighbour_shell : 0.25 * diameter;
+    // Spheres without gravity (the gas): the exit is the root of a
+    // quadratic; with gravity the cube's per-axis roots (a quartic otherwise).
+    spherical = use_lists && prm.gravity == 0.0;
+    shell     = prm.neighbour_shell > 0 ? prm.neighbour_shell : (spherical ? sphere_shell : 0.25) * diameter;
     for (int k = 0; k < 3; ++k)
       if (periodic[k] && box[k] / 3.0 > diameter)
         shell = std::min(shell, 0.49 * (box[k] / 3.0 - diameter));
@@ -100,11 +103,12 @@ namespace usp::dynamics
 
   bool Simulation::neighbours(std::uint32_t i, std::uint32_t j, const Eigen::Vector3d &shift) const
   {
-    const double reach = diameter * (1.0 + 1e-9);
+    const double reach = diameter * (1.0 + 1e-9) + (spherical ? 2.0 * shell : 0.0);
     double d2          = 0;
     for (int k = 0; k < 3; ++k)
       {
-        const double d = std::max(0.0, std::abs(centre[j][k] + shift[k] - centre[i][k]) - 2.0 * shell);
+        const double a = std::abs(centre[j][k] + shift[k] - centre[i][k]);
+        const double d = spherical ? a : std::max(0.0, a - 2.0 * shell);
         d2 += d * d;
       }
     return d2 <= reach * reach;
@@ -114,27 +118,29 @@ namespace usp::dynamics
   {
     const std::size_t old = nb_capacity;
     nb_capacity *= 2;
-    std::vector<std::uint32_t> bigger(nb_size.size() * nb_capacity, 0);
-    for (std::size_t i = 0; i < nb_size.size(); ++i)
-      std::copy(nb.begin() + i * old, nb.begin() + i * old + nb_size[i], bigger.begin() + i * nb_capacity);
+    AlignedVector<std::uint32_t> bigger(particles.size() * nb_capacity, 0);
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      std::copy(nb.begin() + i * old,
+                nb.begin() + i * old + particles[i].list_size,
+                bigger.begin() + i * nb_capacity);
     nb.swap(bigger);
   }
 
   void Simulation::add_neighbour(std::uint32_t i, std::uint32_t entry)
   {
-    if (nb_size[i] == nb_capacity)
+    if (particles[i].list_size == nb_capacity)
       grow_lists();
-    nb[i * nb_capacity + nb_size[i]++] = entry;
+    nb[i * nb_capacity + particles[i].list_size++] = entry;
   }
 
   void Simulation::unlink(std::uint32_t i, std::uint32_t j)
   {
     constexpr std::uint32_t mask = (1u << image_bits) - 1;
     std::uint32_t *list          = nb.data() + static_cast<std::size_t>(j) * nb_capacity;
-    for (std::uint32_t k = 0; k < nb_size[j]; ++k)
+    for (std::uint32_t k = 0; k < particles[j].list_size; ++k)
       if ((list[k] & mask) == i)
         {
-          list[k] = list[--nb_size[j]];
+          list[k] = list[--particles[j].list_size];
           return;
         }
   }
@@ -192,7 +198,8 @@ namespace usp::dynamics
       throw std::invalid_argument("more than 2^27 shot");
     setup_cells();
     centre.resize(n);
-    nb_size.assign(n, 0);
+    for (Particle &p : particles)
+      p.list_size = 0;
     nb.assign(static_cast<std::size_t>(n) * nb_capacity, 0);
     for (std::uint32_t i = 0; i < n; ++i)
       {
@@ -222,7 +229,7 @@ namespace usp::dynamics
     // The old list is kept aside: only the neighbours that leave it or
     // join it have their own lists changed (most stay, and their lists are
     // then not touched: at large N each is a cache miss).
-    const std::uint32_t n_old = nb_size[i];
+    const std::uint32_t n_old = particles[i].list_size;
     previous.assign(nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity),
                     nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity + n_old));
     wrap(i);
@@ -235,16 +242,22 @@ namespace usp::dynamics
     grid.remove(i);
     grid.insert(i, home, {{ci[0], ci[1], ci[2]}});
     // The test of neighbours(), inlined on the centres filed with the cells.
-    const double slack = 2.0 * shell + grid.point_error(), reach = diameter * (1.0 + 1e-9),
+    // Cubes: per axis max(0, |c_jk - c_ik| - slack) against D; spheres: no
+    // per-axis slack, |c_j - c_i| against D + 2 delta (the floats' rounding
+    // of the three coordinates, at most sqrt(3) point_error in the distance,
+    // added as 2 point_error).
+    const double slack = spherical ? 0.0 : 2.0 * shell + grid.point_error(),
+                 reach = diameter * (1.0 + 1e-9) + (spherical ? 2.0 * shell + 2.0 * grid.point_error() : 0.0),
                  reach2   = reach * reach;
     std::uint32_t n_found = 0;
     if (found.size() <= particles.size())
       found.resize(particles.size() + 1);
     // The test of neighbours() on the float centres filed with the cells,
     // four lanes at once (x, y, z and the member's index, masked off):
-    // max(0, |c_j - c_i| - 2 delta) summed in squares against D^2, the
-    // floats' rounding added to the slack (CellList::point_error), so the
-    // test never rejects a pair the exact one accepts.
+    // max(0, |c_j - c_i| - slack) summed in squares against reach^2, the
+    // floats' rounding added to the slack or the reach
+    // (CellList::point_error), so the test never rejects a pair the exact
+    // one accepts.
     using Floats    = float __attribute__((vector_size(16)));
     using Words     = std::uint32_t __attribute__((vector_size(16)));
     const Words xyz = {~0u, ~0u, ~0u, 0u}, magnitude = {0x7fffffffu, 0x7fffffffu, 0x7fffffffu, 0u};
@@ -304,7 +317,7 @@ namespace usp::dynamics
     std::copy(found.begin(),
               found.begin() + n_found,
               nb.begin() + static_cast<std::ptrdiff_t>(i * nb_capacity));
-    nb_size[i] = n_found;
+    particles[i].list_size = n_found;
     for (std::uint32_t m = 0; m < n_found; ++m)
       {
         const std::uint32_t j = found[m] & mask;
@@ -434,7 +447,7 @@ namespace usp::dynamics
         for (int k = 0; k < 3; ++k)
           if (periodic[k])
             r[k] -= box[k] * std::floor(r[k] / box[k]);
-        particles[i] = Particle{r, velocities[i], now, 0};
+        particles[i] = Particle{r, velocities[i], now, 0, 0};
       }
     rebuild_calendar();
     energy_initial  = kinetic_energy() + potential_energy();
@@ -449,7 +462,7 @@ namespace usp::dynamics
     // calendar is rebuilt from the current state, which finds the same
     // events. Deterministic: triggered by the event count.
     events_at_reorder = count.events();
-    if (particles.size() < 4096) // not worth it below (also with lists: measured at N = 1372)
+    if (particles.size() < reorder_minimum)
       return;
     // The cells in Morton (Z) order: cells close in space are close in the
     // order along all three axes, not only along x.
@@ -514,6 +527,14 @@ namespace usp::dynamics
     if (prm.tangential_model == TangentialModel::rough)
       spin.assign(particles.size(), Eigen::Vector3d::Zero());
     build_all_neighbours();
+    if (particles.size() >= reorder_minimum)
+      {
+        // Large systems start in Morton order too, not only after the
+        // first 64 N events (at N = 32000 the bench's whole timed run was
+        // in the order of the initial lattice): reorder() predicts.
+        reorder();
+        return;
+      }
     queue.reset(particles.size());
     for (std::uint32_t i = 0; i < particles.size(); ++i)
       predict(i);
@@ -594,7 +615,6 @@ namespace usp::dynamics
     if (use_lists)
       {
         __builtin_prefetch(nb.data() + static_cast<std::size_t>(i) * nb_capacity);
-        __builtin_prefetch(&nb_size[i]);
         __builtin_prefetch(&centre[i]);
       }
 #endif
@@ -610,7 +630,7 @@ namespace usp::dynamics
       return;
     constexpr std::uint32_t mask = (1u << image_bits) - 1;
     const std::uint32_t *list    = nb.data() + static_cast<std::size_t>(i) * nb_capacity;
-    for (std::uint32_t m = 0; m < nb_size[i]; ++m)
+    for (std::uint32_t m = 0; m < particles[i].list_size; ++m)
       __builtin_prefetch(&particles[list[m] & mask]);
 #endif
   }
@@ -669,16 +689,34 @@ namespace usp::dynamics
     else
       {
         const Eigen::Vector3d &c = centre[i];
-        for (int k = 0; k < 3; ++k)
+        if (spherical)
           {
-            const double lo = c[k] - shell, hi = c[k] + shell;
-            double s;
-            if (k == 2 && g != 0.0)
-              s = std::min(ascending_crossing(r[k], v[k], g, hi), descending_crossing(r[k], v[k], g, lo));
-            else
-              s = v[k] > 0.0 ? std::max(0.0, (hi - r[k]) / v[k])
-                             : (v[k] < 0.0 ? std::max(0.0, (lo - r[k]) / v[k]) : no_event);
-            offer(s, EventType::cell, 0, 0);
+            // The first s >= 0 with |r + v s - c| = delta: v^2 s^2 + 2 b s - q = 0,
+            // b = (r - c).v, q = delta^2 - |r - c|^2 (>= 0 inside), in the form
+            // without cancellation; outside by round-off: exit now.
+            const Eigen::Vector3d d = r - c;
+            const double vv = v.squaredNorm(), b = d.dot(v), q = shell * shell - d.squaredNorm();
+            if (q <= 0.0)
+              offer(0.0, EventType::cell, 0, 0);
+            else if (vv > 0.0)
+              {
+                const double root = std::sqrt(b * b + vv * q);
+                offer(b > 0.0 ? q / (b + root) : (root - b) / vv, EventType::cell, 0, 0);
+              }
+          }
+        else
+          {
+            for (int k = 0; k < 3; ++k)
+              {
+                const double lo = c[k] - shell, hi = c[k] + shell;
+                double s;
+                if (k == 2 && g != 0.0)
+                  s = std::min(ascending_crossing(r[k], v[k], g, hi), descending_crossing(r[k], v[k], g, lo));
+                else
+                  s = v[k] > 0.0 ? std::max(0.0, (hi - r[k]) / v[k])
+                                 : (v[k] < 0.0 ? std::max(0.0, (lo - r[k]) / v[k]) : no_event);
+                offer(s, EventType::cell, 0, 0);
+              }
           }
       }
     // Side walls.
@@ -704,7 +742,7 @@ namespace usp::dynamics
       constexpr std::uint32_t mask  = (1u << image_bits) - 1;
       const double D2               = diameter * diameter;
       const std::uint32_t *list     = nb.data() + static_cast<std::size_t>(i) * nb_capacity;
-      const std::uint32_t n_members = nb_size[i];
+      const std::uint32_t n_members = particles[i].list_size;
       // Gravity (along z only) as a compile-time switch: the gas loop
       // skips its terms.
       auto scan = [&](auto falling) {
@@ -1155,8 +1193,8 @@ namespace usp::dynamics
     {
       out.write(reinterpret_cast<const char *>(&value), sizeof(T));
     }
-    template <class T>
-    void put_vector(std::ostream &out, const std::vector<T> &values)
+    template <class T, class A>
+    void put_vector(std::ostream &out, const std::vector<T, A> &values)
     {
       put(out, static_cast<std::uint64_t>(values.size()));
       out.write(reinterpret_cast<const char *>(values.data()),
@@ -1214,8 +1252,8 @@ namespace usp::dynamics
     std::vector<std::uint32_t> lists;
     for (std::size_t i = 0; i < particles.size(); ++i)
       {
-        lists.push_back(nb_size[i]);
-        for (std::uint32_t m = 0; m < nb_size[i]; ++m)
+        lists.push_back(particles[i].list_size);
+        for (std::uint32_t m = 0; m < particles[i].list_size; ++m)
           lists.push_back(nb[i * nb_capacity + m]);
       }
     put_vector(out, lists);
@@ -1284,8 +1322,9 @@ namespace usp::dynamics
     for (const Event &e : entries)
       if (e.owner >= n || (e.type == EventType::pair && e.partner >= n))
         throw std::runtime_error("checkpoint: corrupt calendar");
-    queue.assign(std::move(entries));
-    nb_size.assign(n, 0);
+    queue.assign(entries);
+    for (Particle &p : particles)
+      p.list_size = 0; // refilled below
     nb.assign(n * nb_capacity, 0);
     pos = 0;
     for (std::uint32_t i = 0; i < n; ++i)

@@ -66,6 +66,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "dynamics/aligned_allocator.h"
 #include "dynamics/cell_list.h"
 #include "dynamics/chamber_parameters.h"
 #include "dynamics/event_queue.h"
@@ -213,6 +214,14 @@ namespace usp::dynamics
     {
       return queue.size();
     }
+    /// Mean neighbour-list length, entries per shot (0 with the cell list).
+    double mean_list_length() const
+    {
+      double sum = 0;
+      for (const Particle &p : particles)
+        sum += p.list_size;
+      return use_lists && !particles.empty() ? sum / particles.size() : 0.0;
+    }
     const CellList &cells() const
     {
       return grid;
@@ -247,7 +256,9 @@ namespace usp::dynamics
       Eigen::Vector3d r, v; // at time t
       double t;
       std::uint32_t counter;
+      std::uint32_t list_size; // entries in its neighbour list (with lists; 0 otherwise)
     };
+    static_assert(sizeof(Particle) == 64, "one cache line");
     // Angular velocities (rough spheres only, constant in flight), by
     // internal index; kept apart so the smooth model's particle stays 64
     // bytes, one cache line.
@@ -292,10 +303,17 @@ namespace usp::dynamics
     // more than they save: cell-crossing events and 27-cell scans instead.
     static constexpr double list_packing = 0.3;
     bool use_lists                       = true;
+    // Spherical shells (radius delta) in the gas without gravity; cubes
+    // (half-width delta) with gravity. The default radius in diameters,
+    // measured fastest (docs/theory_chamber.md section 7).
+    static constexpr double sphere_shell = 0.3;
+    bool spherical                       = false;
     double shell                         = 0;
     std::vector<Eigen::Vector3d> centre;
     std::size_t nb_capacity = 16;
-    std::vector<std::uint32_t> nb, nb_size;
+    // The lists on cache lines (at the default capacity of 16 one line
+    // each), their lengths in the particle records.
+    AlignedVector<std::uint32_t> nb;
     std::vector<std::uint32_t> found, previous, mark; // rebuild_neighbours' buffers
     std::array<Eigen::Vector3d, 27> image_shift;
     CellList grid; // of the centres
@@ -305,6 +323,9 @@ namespace usp::dynamics
     std::vector<std::uint32_t> shot_id;      // internal index -> shot id
     std::vector<std::uint32_t> slot_of_shot; // shot id -> internal index
     std::uint64_t events_at_reorder = 0;
+    // Below this many shot the re-sorts are not worth it (everything is in
+    // the cache; also with lists: measured at N = 1372).
+    static constexpr std::size_t reorder_minimum = 4096;
     void reorder();
     EventCounts count;
     SurfaceBalance ledger;

@@ -42,6 +42,10 @@ namespace
   {
     double collisions_per_s, other_events_per_s, events_per_s, peak_rss_mb, calendar_per_n,
       collisions_per_cpu_s;
+    // Per timed collision, independent of the machine's load: other events
+    // (shell exits or cell crossings), owners re-predicted after their
+    // partner changed; and the mean neighbour-list length at the end.
+    double other_per_collision, repredicted_per_collision, list_length;
   };
 
   double peak_rss_mb()
@@ -102,12 +106,16 @@ namespace
     const double cpu  = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
     const auto c1     = sim.counts();
     FluidResult res;
-    res.collisions_per_s     = (c1.pair - c0.pair) / wall;
-    res.other_events_per_s   = (c1.events() - c0.events() - (c1.pair - c0.pair)) / wall;
-    res.events_per_s         = (c1.events() - c0.events()) / wall;
-    res.peak_rss_mb          = peak_rss_mb();
-    res.calendar_per_n       = static_cast<double>(sim.calendar_size()) / n;
-    res.collisions_per_cpu_s = (c1.pair - c0.pair) / cpu;
+    res.collisions_per_s          = (c1.pair - c0.pair) / wall;
+    res.other_events_per_s        = (c1.events() - c0.events() - (c1.pair - c0.pair)) / wall;
+    res.events_per_s              = (c1.events() - c0.events()) / wall;
+    res.peak_rss_mb               = peak_rss_mb();
+    res.calendar_per_n            = static_cast<double>(sim.calendar_size()) / n;
+    res.collisions_per_cpu_s      = (c1.pair - c0.pair) / cpu;
+    const double pairs            = static_cast<double>(c1.pair - c0.pair);
+    res.other_per_collision       = (c1.events() - c0.events() - (c1.pair - c0.pair)) / pairs;
+    res.repredicted_per_collision = (c1.repredicted - c0.repredicted) / pairs;
+    res.list_length               = sim.mean_list_length();
     return res;
   }
 
@@ -288,7 +296,8 @@ int main(int argc, char **argv)
       else
         {
           std::printf("usage: bench_dynamics [--quick] [--no-fluid] [--no-chamber] [--system N_SIDE PACKING] "
-                      "[--shell DELTA_OVER_D] [--cell EDGE_OVER_D] [--long EVENTS] [--collisions TIMED] [--runs 1-3]\n");
+                      "[--shell DELTA_OVER_D] [--cell EDGE_OVER_D] [--long EVENTS] [--collisions TIMED] "
+                      "[--runs 1-3]\n");
           return 2;
         }
     }
@@ -303,7 +312,10 @@ int main(int argc, char **argv)
                   quick ? "quick: 2e5 collisions" : "2e6 collisions timed");
       std::printf(
         "# per wall second; coll/cpu_s: per second of this process's CPU time (the machine is shared)\n");
-      std::printf("%8s %6s %14s %14s %14s %14s %10s %10s\n",
+      std::printf(
+        "# other/coll: other events (shell exits or cell crossings) and repred/coll: re-predictions per "
+        "collision, list: mean neighbour-list length (first run; load-independent)\n");
+      std::printf("%8s %6s %14s %14s %14s %14s %10s %10s %11s %11s %6s\n",
                   "N",
                   "eta",
                   "collisions/s",
@@ -311,7 +323,10 @@ int main(int argc, char **argv)
                   "other_ev/s",
                   "events/s",
                   "peak_MB",
-                  "queue/N");
+                  "queue/N",
+                  "other/coll",
+                  "repred/coll",
+                  "list");
       const std::vector<int> sides = only_side > 0 ? std::vector<int>{only_side}
                                      : quick       ? std::vector<int>{7, 20}
                                                    : std::vector<int>{7, 14, 20, 29};
@@ -324,7 +339,7 @@ int main(int argc, char **argv)
             const std::uint64_t collisions = timed > 0 ? timed : quick ? 200000 : 2000000;
             for (int k = 0; k < 3; ++k)
               r[k] = k < repeats ? in_child([&] { return fluid_run(n_side, eta, 1 + k, collisions); }) : r[0];
-            std::printf("%8d %6.2f %14.0f %14.0f %14.0f %14.0f %10.1f %10.2f\n",
+            std::printf("%8d %6.2f %14.0f %14.0f %14.0f %14.0f %10.1f %10.2f %11.4f %11.4f %6.2f\n",
                         4 * n_side * n_side * n_side,
                         eta,
                         median3(r[0].collisions_per_s, r[1].collisions_per_s, r[2].collisions_per_s),
@@ -334,7 +349,10 @@ int main(int argc, char **argv)
                         median3(r[0].other_events_per_s, r[1].other_events_per_s, r[2].other_events_per_s),
                         median3(r[0].events_per_s, r[1].events_per_s, r[2].events_per_s),
                         median3(r[0].peak_rss_mb, r[1].peak_rss_mb, r[2].peak_rss_mb),
-                        r[0].calendar_per_n);
+                        r[0].calendar_per_n,
+                        r[0].other_per_collision,
+                        r[0].repredicted_per_collision,
+                        r[0].list_length);
             std::fflush(stdout);
           }
     }
