@@ -145,6 +145,12 @@ namespace usp::dynamics
     {
       return tree[1].who;
     }
+    /// The partner of top() if a pair event, else its owner; from the tree
+    /// alone likewise (the partner's data is requested with the owner's).
+    std::uint32_t top_partner() const
+    {
+      return tree[1].partner;
+    }
     /// Requests the memory set(i) will write (its pending event and group).
     void prefetch(std::uint32_t i) const
     {
@@ -180,7 +186,18 @@ namespace usp::dynamics
     {
       double time;
       std::uint32_t who;
+      std::uint32_t partner; // pair: the partner, else who (top_partner)
+      bool operator==(const Node &o) const
+      {
+        return time == o.time && who == o.who && partner == o.partner;
+      }
     };
+    // Node of particle i's pending event.
+    Node node(std::uint32_t i, double time) const
+    {
+      const Event &e = pending[i];
+      return Node{time, i, e.type == EventType::pair ? e.partner : i};
+    }
     struct alignas(64) Group
     {
       double time[8];
@@ -204,7 +221,7 @@ namespace usp::dynamics
           k[a]             = right ? k[2 * a + 1] : k[2 * a];
         }
       const bool right = m[1] < m[0];
-      return Node{right ? m[1] : m[0], static_cast<std::uint32_t>(8 * g + (right ? k[1] : k[0]))};
+      return node(static_cast<std::uint32_t>(8 * g + (right ? k[1] : k[0])), right ? m[1] : m[0]);
     }
     void rebuild()
     {
@@ -217,10 +234,12 @@ namespace usp::dynamics
       leaves = 1;
       while (leaves < std::max<std::size_t>(n_groups, 2))
         leaves *= 2;
-      tree.assign(2 * leaves, Node{never, 0});
+      tree.assign(2 * leaves, Node{never, 0, 0});
       for (std::size_t g = 0; g < leaves; ++g)
         tree[leaves + g] =
-          g < groups.size() ? group_minimum(g) : Node{never, static_cast<std::uint32_t>(8 * g)};
+          8 * g < pending.size()
+            ? group_minimum(g)
+            : Node{never, static_cast<std::uint32_t>(8 * g), static_cast<std::uint32_t>(8 * g)};
       for (std::size_t k = leaves - 1; k >= 1; --k)
         tree[k] = tree[2 * k + 1].time < tree[2 * k].time ? tree[2 * k + 1] : tree[2 * k];
     }
@@ -233,14 +252,14 @@ namespace usp::dynamics
       groups[i / 8].time[i % 8] = pending[i].time;
       const Node leaf           = group_minimum(i / 8);
       std::size_t k             = leaves + i / 8;
-      if (leaf.time == tree[k].time && leaf.who == tree[k].who)
+      if (leaf == tree[k])
         return;
       tree[k] = leaf;
       for (k >>= 1; k >= 1; k >>= 1)
         {
           const std::size_t right = tree[2 * k + 1].time < tree[2 * k].time ? 1 : 0;
           const Node winner       = tree[2 * k + right];
-          if (winner.time == tree[k].time && winner.who == tree[k].who)
+          if (winner == tree[k])
             break;
           tree[k] = winner;
         }

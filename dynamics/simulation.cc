@@ -833,16 +833,16 @@ namespace usp::dynamics
         if (queue.empty())
           return false;
         // A collision happens at a random place: at large N its shot, their
-        // lists and their neighbours are not in the cache. The owner is
-        // known from the tree before its event is read, the partner from
-        // the event: request both shot and their lists before anything
-        // waits on them, so that the misses overlap instead of following
-        // one another.
-        const std::uint32_t who = queue.top_owner();
+        // lists and their neighbours are not in the cache. The owner and
+        // the partner are known from the calendar's tree (in the cache)
+        // before the event is read: both shot and their lists are requested
+        // before anything waits on them, so that the misses overlap instead
+        // of following one another.
+        const std::uint32_t who = queue.top_owner(), other = queue.top_partner();
         prefetch_shot(who);
+        if (other != who)
+          prefetch_shot(other);
         const Event e = queue.top();
-        if (e.type == EventType::pair)
-          prefetch_shot(e.partner);
         if (e.time > limit)
           return false;
         if (e.owner_count != particles[e.owner].counter)
