@@ -502,6 +502,11 @@ namespace usp::dynamics
       }
     for (std::uint32_t k = 0; k < shot_id.size(); ++k)
       slot_of_shot[shot_id[k]] = k;
+    // The copies released before the lists are rebuilt (peak memory).
+    std::vector<Particle>().swap(sorted);
+    std::vector<std::uint64_t>().swap(key);
+    std::vector<std::uint32_t>().swap(order);
+    std::vector<std::uint32_t>().swap(ids);
     if (use_lists)
       build_all_neighbours(); // new centres at the current positions
     else
