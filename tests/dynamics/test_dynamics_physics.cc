@@ -208,14 +208,16 @@ TEST(ElasticGas, EnskogWithNeighbourLists)
   check_enskog(0.4, 0);
 }
 
-// Neighbour lists (shell 0.25 D), the plain cell list and a wide shell find
-// the same events: the same collision sequence and positions to round-off
-// over about one collision per sphere (chaos amplifies round-off beyond).
+// Neighbour lists (shell 0.25 D), the plain cell list, a wide shell and a
+// thin one (0.01 D: about 30 shell exits per collision, so the spherical
+// shells' exit times and list test are exercised at every step) find the
+// same events: the same collision sequence and positions to round-off over
+// about one collision per sphere (chaos amplifies round-off beyond).
 TEST(ElasticGas, NeighbourListsAgreeWithCells)
 {
   std::vector<Eigen::Vector3d> r_ref;
   std::uint64_t pairs_ref = 0;
-  for (double shell : {-1.0, 0.25, 0.6})
+  for (double shell : {-1.0, 0.25, 0.6, 0.01})
     {
       auto p            = gas_parameters(4 * 7 * 7 * 7, 0.4, 1.0);
       p.neighbour_shell = shell * p.shot_diameter;
@@ -234,6 +236,14 @@ TEST(ElasticGas, NeighbourListsAgreeWithCells)
           continue;
         }
       EXPECT_EQ(sim.counts().pair, pairs_ref) << "shell " << shell;
+      std::printf("[ measured ] shell %g D: %llu collisions, %llu shell exits\n",
+                  shell,
+                  static_cast<unsigned long long>(sim.counts().pair),
+                  static_cast<unsigned long long>(sim.counts().cell));
+      if (shell < 0.1)
+        {
+          EXPECT_GT(sim.counts().cell, 20 * pairs_ref);
+        }
       double worst = 0;
       for (std::size_t i = 0; i < r.size(); ++i)
         {
