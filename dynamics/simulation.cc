@@ -532,14 +532,6 @@ namespace usp::dynamics
     if (prm.tangential_model == TangentialModel::rough)
       spin.assign(particles.size(), Eigen::Vector3d::Zero());
     build_all_neighbours();
-    if (particles.size() >= reorder_minimum)
-      {
-        // Large systems start in Morton order too, not only after the
-        // first 64 N events (at N = 32000 the bench's whole timed run was
-        // in the order of the initial lattice): reorder() predicts.
-        reorder();
-        return;
-      }
     queue.reset(particles.size());
     for (std::uint32_t i = 0; i < particles.size(); ++i)
       predict(i);

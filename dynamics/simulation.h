@@ -10,13 +10,19 @@
 // exits of the neighbour lists (below).
 //
 // Neighbour lists with a shell: at its list time every shot i gets a centre
-// c_i (its position then) and stays inside the cube |r_k - c_ik| <= delta
-// (each axis k) until its shell-exit event, the first root of
-// r_k(s) = c_ik +- delta (linear in s for x and y, the parabola for z). While
-// i and j are both inside their cubes, r_j - r_i lies in the cube of
-// half-width 2 delta around c_j - c_i, so they can only touch if
-//     sum_k max(0, |c_jk - c_ik| - 2 delta)^2 <= D^2 ,
-// and i's list holds exactly the j that pass this test (kept symmetric). A
+// c_i (its position then) and stays inside its shell until its shell-exit
+// event. With gravity the shell is the cube |r_k - c_ik| <= delta (each axis
+// k), left at the first root of r_k(s) = c_ik +- delta (linear in s for x
+// and y, the parabola for z); while i and j are both inside their cubes,
+// r_j - r_i lies in the cube of half-width 2 delta around c_j - c_i, so they
+// can only touch if
+//     sum_k max(0, |c_jk - c_ik| - 2 delta)^2 <= D^2 .
+// Without gravity (the gas) it is the sphere |r - c_i| <= delta, left at the
+// positive root of |r + v s - c_i|^2 = delta^2, and the pair test is
+//     |c_j - c_i| <= D + 2 delta
+// (radius 0.3 D: 12.4 entries at packing 0.4 against about 14 for the
+// cube of half-width 0.25 D, at the same rate of shell exits).
+// i's list holds exactly the j that pass the test (kept symmetric). A
 // pair prediction scans only that list; at a shell exit the shot gets a new
 // centre and a new list, found in a cell list of the centres (cells at
 // least D + 2 delta wide, 27 of them scanned). The trajectory does not
