@@ -6,7 +6,9 @@
 // 1. Elastic hard-sphere fluid, periodic box, N = 4 n^3 (fcc start, Maxwell
 //    velocities, 10 collisions per sphere of equilibration, then 2e6 pair
 //    collisions timed): pair collisions per wall second, other events (cell
-//    crossings) per wall second, peak memory. Each run is a fork()ed child so
+//    crossings) per wall second, peak memory, and per timed collision the
+//    other events, the re-predictions and the mean list length (counts that
+//    do not depend on the machine's load). Each run is a fork()ed child so
 //    that its peak RSS is its own. Medians of 3 runs.
 //    --system: that one system only; --shell: the neighbour shell half-width
 //    in diameters (< 0: cell crossings; default automatic).
