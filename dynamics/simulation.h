@@ -10,13 +10,19 @@
 // exits of the neighbour lists (below).
 //
 // Neighbour lists with a shell: at its list time every shot i gets a centre
-// c_i (its position then) and stays inside the cube |r_k - c_ik| <= delta
-// (each axis k) until its shell-exit event, the first root of
-// r_k(s) = c_ik +- delta (linear in s for x and y, the parabola for z). While
-// i and j are both inside their cubes, r_j - r_i lies in the cube of
-// half-width 2 delta around c_j - c_i, so they can only touch if
-//     sum_k max(0, |c_jk - c_ik| - 2 delta)^2 <= D^2 ,
-// and i's list holds exactly the j that pass this test (kept symmetric). A
+// c_i (its position then) and stays inside its shell until its shell-exit
+// event. With gravity the shell is the cube |r_k - c_ik| <= delta (each axis
+// k), left at the first root of r_k(s) = c_ik +- delta (linear in s for x
+// and y, the parabola for z); while i and j are both inside their cubes,
+// r_j - r_i lies in the cube of half-width 2 delta around c_j - c_i, so they
+// can only touch if
+//     sum_k max(0, |c_jk - c_ik| - 2 delta)^2 <= D^2 .
+// Without gravity (the gas) it is the sphere |r - c_i| <= delta, left at the
+// positive root of |r + v s - c_i|^2 = delta^2, and the pair test is
+//     |c_j - c_i| <= D + 2 delta
+// (radius 0.3 D: 12.4 entries at packing 0.4 against about 14 for the
+// cube of half-width 0.25 D, at the same rate of shell exits).
+// i's list holds exactly the j that pass the test (kept symmetric). A
 // pair prediction scans only that list; at a shell exit the shot gets a new
 // centre and a new list, found in a cell list of the centres (cells at
 // least D + 2 delta wide, 27 of them scanned). The trajectory does not
@@ -66,6 +72,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "dynamics/aligned_allocator.h"
 #include "dynamics/cell_list.h"
 #include "dynamics/chamber_parameters.h"
 #include "dynamics/event_queue.h"
@@ -213,6 +220,14 @@ namespace usp::dynamics
     {
       return queue.size();
     }
+    /// Mean neighbour-list length, entries per shot (0 with the cell list).
+    double mean_list_length() const
+    {
+      double sum = 0;
+      for (const Particle &p : particles)
+        sum += p.list_size;
+      return use_lists && !particles.empty() ? sum / particles.size() : 0.0;
+    }
     const CellList &cells() const
     {
       return grid;
@@ -247,7 +262,9 @@ namespace usp::dynamics
       Eigen::Vector3d r, v; // at time t
       double t;
       std::uint32_t counter;
+      std::uint32_t list_size; // entries in its neighbour list (with lists; 0 otherwise)
     };
+    static_assert(sizeof(Particle) == 64, "one cache line");
     // Angular velocities (rough spheres only, constant in flight), by
     // internal index; kept apart so the smooth model's particle stays 64
     // bytes, one cache line.
@@ -292,10 +309,17 @@ namespace usp::dynamics
     // more than they save: cell-crossing events and 27-cell scans instead.
     static constexpr double list_packing = 0.3;
     bool use_lists                       = true;
+    // Spherical shells (radius delta) in the gas without gravity; cubes
+    // (half-width delta) with gravity. The default radius in diameters,
+    // measured fastest (docs/theory_chamber.md section 7).
+    static constexpr double sphere_shell = 0.3;
+    bool spherical                       = false;
     double shell                         = 0;
     std::vector<Eigen::Vector3d> centre;
     std::size_t nb_capacity = 16;
-    std::vector<std::uint32_t> nb, nb_size;
+    // The lists on cache lines (at the default capacity of 16 one line
+    // each), their lengths in the particle records.
+    AlignedVector<std::uint32_t> nb;
     std::vector<std::uint32_t> found, previous, mark; // rebuild_neighbours' buffers
     std::array<Eigen::Vector3d, 27> image_shift;
     CellList grid; // of the centres
@@ -305,6 +329,9 @@ namespace usp::dynamics
     std::vector<std::uint32_t> shot_id;      // internal index -> shot id
     std::vector<std::uint32_t> slot_of_shot; // shot id -> internal index
     std::uint64_t events_at_reorder = 0;
+    // Below this many shot the re-sorts are not worth it (everything is in
+    // the cache; also with lists: measured at N = 1372).
+    static constexpr std::size_t reorder_minimum = 4096;
     void reorder();
     EventCounts count;
     SurfaceBalance ledger;
