@@ -14,14 +14,23 @@
 // Normal contact: P_i >= 0, g_i P_i = 0, by a primal-dual active set
 // (as the axisymmetric model: a node enters when it penetrates, leaves when
 // its reaction P_i = -f_int,z,i pulls; active nodes get u_z = z_s).
-// Friction (Coulomb, regularised stick): at an active node, over a step,
-//     T_trial = T_n + k (ds - du_t),  ds = (dx_c - R dtheta, 0), du_t = (du_x, du_y),
-//     T = T_trial                          if |T_trial| <= mu P  (stick),
-//     T = mu P T_trial / |T_trial|         otherwise             (slip),
-// T the tangential force on the target, k = c_t E h_node the stick
-// penalty ('Stick stiffness' c_t); in Newton P is taken from the current
-// iterate (the dT/dP coupling is left out of the tangent), the tangent of
-// the return map is k 1 (stick) or k mu P / |T_trial| (1 - t t) (slip).
+// Friction (Coulomb), 'Stick law' = constraint (the default): at an active
+// node, over a step, with the slip of the shot's surface over the node
+//     s = ds - du_t,  ds = (dx_c - R dtheta, 0), du_t = (du_x, du_y),
+//     stick: s = 0 (a constraint, like the normal one), T = the reaction, |T| <= mu P,
+//     slip:  T = mu P s / |s|,
+// T the tangential force on the target, decided per node in a semi-smooth
+// Newton: a stuck node slips when |T| > mu P (along T), a slipping one
+// sticks when s turns against T or |s| < mu P / c; slip tangent
+// mu P / |s| (1 - t t) capped at c = c_t E h_node ('Stick stiffness' c_t,
+// which steers the iteration only); P from the current iterate (dT/dP is
+// left out of the tangent).
+// 'Stick law' = penalty (the former law, regularised stick):
+//     T_trial = T_n + k (ds - du_t),  T = T_trial if |T_trial| <= mu P,
+//     else T = mu P T_trial / |T_trial|,  k = c_t E h_node,
+// tangent k 1 (stick) or k mu P / |T_trial| (1 - t t) (slip); its states and
+// slip directions are frozen after 6 Newton iterations, which makes it
+// unstable at normal incidence (docs/theory_impact_3d.md section 5).
 // The half model holds half of every force: the shot feels 2 sum_i.
 // Shot: m delta'' = -F_n, m x_c'' = -F_t, I theta'' = R F_t (I = 2/5 m R^2,
 // theta the rotation about +y), velocity Verlet, as the axisymmetric model.
@@ -205,6 +214,11 @@ namespace usp::impact_fe::three_d
     std::vector<Tensor<1, 2>> T_old, T_now; // friction forces at the nodes (owned)
     std::vector<char> friction_state;       // 0 not set, 1 stick, 2 slip (this Newton loop)
     std::vector<Tensor<1, 2>> slip_direction;
+    std::vector<char> friction_committed; // the state of the last converged step (constraint law, owned)
+    std::vector<char> stuck;              // stuck active nodes (constraint law, all locally relevant)
+    std::vector<double> slip_length;      // |s| of the iteration's slip direction, 0 if not from s
+    double c_stick                             = 0; // complementarity parameter of the constraint law (N/m)
+    bool stick_constraint                      = false; // 'Stick law' = constraint
     static constexpr int freeze_friction_after = 6;
     long long n_surface_global                 = 0;
 
@@ -229,6 +243,8 @@ namespace usp::impact_fe::three_d
     bool assemble(double dt);
     bool solve_equilibrium(double delta, double xc, double ds_shot, double dt, bool contact, int &iterations);
     double sphere_z(const Point<dim> &x, double delta, double xc) const;
+    Tensor<1, 2> slip_of(std::size_t i, double ds_shot) const;
+    Tensor<1, 2> reaction(std::size_t i) const;
     double contact_half_width(double delta, double xc) const;
     void commit_step(double &plastic_work, double &max_peeq);
     void extract(Impact3DResult &res, const std::string &vtu_dir, const std::string &vtu_base);
@@ -366,6 +382,9 @@ namespace usp::impact_fe::three_d
     T_old.assign(surface.size(), Tensor<1, 2>());
     T_now = T_old;
     friction_state.assign(surface.size(), 0);
+    friction_committed = friction_state;
+    stuck              = friction_state;
+    slip_length.assign(surface.size(), 0.0);
     slip_direction.assign(surface.size(), Tensor<1, 2>());
     long long n_own = 0;
     for (const auto &n : surface)
@@ -382,14 +401,36 @@ namespace usp::impact_fe::three_d
     cell_tangent.assign(triangulation.n_active_cells() * nc * nc, 0.0);
     cell_force.assign(triangulation.n_active_cells() * nc, 0.0);
     // A force below which the residual is round-off (the axisymmetric model's).
-    force_scale = 1e-6 * b.effective_modulus() * a_est * a_est;
-    k_stick     = p.stick_stiffness * b.target.youngs_modulus_Pa * h / b.fe_degree;
+    force_scale      = 1e-6 * b.effective_modulus() * a_est * a_est;
+    k_stick          = p.stick_stiffness * b.target.youngs_modulus_Pa * h / b.fe_degree;
+    c_stick          = k_stick;
+    stick_constraint = p.stick_law == "constraint";
   }
 
   double ObliqueImpact::sphere_z(const Point<dim> &x, double delta, double xc) const
   {
     const double dx = x[0] - xc;
     return -delta + R - std::sqrt(std::max(R * R - dx * dx - x[1] * x[1], 0.0));
+  }
+
+  Tensor<1, 2> ObliqueImpact::reaction(std::size_t i) const
+  {
+    // The tangential force on the target at a stuck node (owned): the
+    // internal force its constrained rows leave; none across the symmetry
+    // plane (there u_y = 0 takes it).
+    Tensor<1, 2> T;
+    T[0] = f_int(surface[i].dof[0]);
+    T[1] = dirichlet.count(surface[i].dof[1]) ? 0.0 : f_int(surface[i].dof[1]);
+    return T;
+  }
+
+  Tensor<1, 2> ObliqueImpact::slip_of(std::size_t i, double ds_shot) const
+  {
+    // The slip of the shot's surface over the node in this step, s = ds - du_t.
+    Tensor<1, 2> s;
+    s[0] = ds_shot - (u(surface[i].dof[0]) - u_committed(surface[i].dof[0]));
+    s[1] = 0 - (u(surface[i].dof[1]) - u_committed(surface[i].dof[1]));
+    return s;
   }
 
   bool ObliqueImpact::assemble(double dt)
@@ -562,7 +603,13 @@ namespace usp::impact_fe::three_d
     const double mu        = contact ? p.friction_coefficient : 0.0;
     const unsigned int n   = fe.n_dofs_per_cell();
     std::vector<std::array<double, 4>> K_friction(surface.size());
-    std::fill(friction_state.begin(), friction_state.end(), 0);
+    if (stick_constraint)
+      {
+        friction_state = friction_committed;
+        T_now          = T_old;
+      }
+    else
+      std::fill(friction_state.begin(), friction_state.end(), 0);
     for (int it = 0; it < b.max_newton_iterations; ++it)
       {
         auto t0 = std::chrono::steady_clock::now();
@@ -572,8 +619,14 @@ namespace usp::impact_fe::three_d
 
         // Active set, decided by the owner of each node, then made known to
         // the ranks that see it as a ghost.
-        long long changed = 0;
-        flags_owned       = 0;
+        // With 'Stick law' = constraint the owner also decides stick or slip
+        // (flag 2: active and stuck), from the iterate: a stuck node slips
+        // when its reaction leaves the cone, |T| > mu P; a slipping one
+        // sticks when z = T + c s falls inside it (s the slip of the shot over
+        // the node in this step; c only steers the iteration, the converged
+        // state does not depend on it). Nodes that enter the contact stick.
+        long long changed = 0, friction_changed = 0;
+        flags_owned = 0;
         for (std::size_t i = 0; i < surface.size(); ++i)
           if (surface[i].owned)
             {
@@ -584,13 +637,54 @@ namespace usp::impact_fe::three_d
                 now = active[i]; // a node that flip-flops late is kept
               if (now != active[i])
                 ++changed;
-              set_owned(flags_owned, surface[i].dof[2], now ? 1.0 : 0.0);
+              char state = 0; // constraint law: 1 stick, 2 slip
+              if (stick_constraint && now && mu > 0)
+                {
+                  const char before    = active[i] ? friction_state[i] : 0;
+                  state                = before == 0 ? 1 : before;
+                  const Tensor<1, 2> s = slip_of(i, ds_shot);
+                  slip_length[i]       = 0; // the slip tangent at its cap c
+                  if (before != 0 && it > 0)
+                    {
+                      // stuck: slips when the reaction leaves the cone; slipping:
+                      // sticks when the slip turns against the friction force or
+                      // falls below mu P / c (the slip at which the tangent
+                      // mu P / |s| reaches its cap c: there the slip direction is
+                      // round-off and Newton would stall on it)
+                      const Tensor<1, 2> T = reaction(i);
+                      const double limit   = mu * std::max(P, 0.0);
+                      const char decided =
+                        before == 1 ? (T.norm() <= limit ? 1 : 2)
+                                    : (s * slip_direction[i] <= 0 || c_stick * s.norm() < limit ? 1 : 2);
+                      // after a few iterations a node may still come to stick, not
+                      // leave it: a slip with no slip left has no direction and
+                      // would stall Newton (the state then is that of a stuck node)
+                      if (it < freeze_friction_after || decided == 1)
+                        state = decided;
+                      if (state == 2 && before == 1) // released: along its reaction
+                        slip_direction[i] = T / std::max(T.norm(), 1e-300);
+                      else if (state == 2 && s.norm() > 0) // along the slip
+                        {
+                          slip_direction[i] = s / s.norm();
+                          slip_length[i]    = s.norm();
+                        }
+                    }
+                  if (state != before && before != 0)
+                    ++friction_changed;
+                }
+              if (stick_constraint)
+                friction_state[i] = state;
+              set_owned(flags_owned, surface[i].dof[2], now ? (state == 1 ? 2.0 : 1.0) : 0.0);
             }
         flags_owned.compress(VectorOperation::insert);
         flags = flags_owned;
         for (std::size_t i = 0; i < surface.size(); ++i)
-          active[i] = flags(surface[i].dof[2]) > 0.5;
-        changed = (long long)std::llround(Utilities::MPI::sum(double(changed), comm));
+          {
+            active[i] = flags(surface[i].dof[2]) > 0.5;
+            stuck[i]  = flags(surface[i].dof[2]) > 1.5;
+          }
+        changed          = (long long)std::llround(Utilities::MPI::sum(double(changed), comm));
+        friction_changed = (long long)std::llround(Utilities::MPI::sum(double(friction_changed), comm));
         changes_seen += changed;
 
         // The constraints of the Newton correction du: hanging nodes, the
@@ -607,6 +701,14 @@ namespace usp::impact_fe::three_d
               newton_constraints.set_inhomogeneity(surface[i].dof[2], gap);
               if (surface[i].owned)
                 gap_error = std::max(gap_error, std::abs(gap));
+              if (stuck[i]) // the node moves with the shot's surface: no slip in this step
+                for (int a = 0; a < 2; ++a)
+                  {
+                    const double s =
+                      (a == 0 ? ds_shot : 0.0) - (u(surface[i].dof[a]) - u_committed(surface[i].dof[a]));
+                    newton_constraints.add_line(surface[i].dof[a]);
+                    newton_constraints.set_inhomogeneity(surface[i].dof[a], s);
+                  }
             }
         for (const auto &kv : dirichlet)
           if (!newton_constraints.is_constrained(kv.first))
@@ -615,7 +717,7 @@ namespace usp::impact_fe::three_d
         newton_constraints.close();
 
         // Contact forces and friction at the owned active nodes.
-        double reference = 0, Fn = 0, Ft = 0;
+        double reference = 0, Fn = 0, Ft = 0, n_stick = 0, n_slip = 0, Ft_stick = 0;
         residual_vector.equ(-1.0, f_int); // no import: the entries below are written in place
         for (std::size_t i = 0; i < surface.size(); ++i)
           {
@@ -628,7 +730,34 @@ namespace usp::impact_fe::three_d
             const double P = -f_int(surface[i].dof[2]);
             reference += std::abs(P);
             Fn += P;
-            if (mu > 0)
+            if (mu > 0 && stick_constraint)
+              {
+                // stuck: T is the reaction (the tangential rows are
+                // constrained); slipping: T = mu P t along the slip t = s / |s|
+                // (dT/dP left out of the tangent)
+                const double limit = mu * std::max(P, 0.0);
+                if (stuck[i])
+                  {
+                    T_now[i] = reaction(i);
+                    n_stick += 1;
+                    Ft_stick += T_now[i][0];
+                  }
+                else
+                  {
+                    // T = mu P s / |s|, tangent mu P / |s| (1 - t t), capped at c
+                    const Tensor<1, 2> t = slip_direction[i];
+                    T_now[i]             = limit * t;
+                    const double sc      = std::min(c_stick, limit / std::max(slip_length[i], 1e-300));
+                    K_friction[i]        = {
+                             {sc * (1 - t[0] * t[0]), -sc * t[0] * t[1], -sc * t[1] * t[0], sc * (1 - t[1] * t[1])}};
+                    for (int a = 0; a < 2; ++a)
+                      add_owned(residual_vector, surface[i].dof[a], T_now[i][a]);
+                    n_slip += 1;
+                  }
+                Ft += T_now[i][0];
+                reference += T_now[i].norm();
+              }
+            else if (mu > 0)
               {
                 Tensor<1, 2> Ttr = T_old[i];
                 Ttr[0] += k_stick * (ds_shot - (u(surface[i].dof[0]) - u_committed(surface[i].dof[0])));
@@ -654,6 +783,9 @@ namespace usp::impact_fe::three_d
                   }
                 else
                   T_now[i] = Ttr;
+                (slip ? n_slip : n_stick) += 1;
+                if (!slip)
+                  Ft_stick += T_now[i][0];
                 K_friction[i] = {{K[0][0], K[0][1], K[1][0], K[1][1]}};
                 for (int a = 0; a < 2; ++a)
                   add_owned(residual_vector, surface[i].dof[a], T_now[i][a]);
@@ -677,7 +809,13 @@ namespace usp::impact_fe::three_d
                    it,
                    residual,
                    reference,
-                   double(changed)));
+                   double(changed)) +
+            format("; F_t %.4g N (stuck nodes %.4g N), %.0f stuck, %.0f slipping",
+                   F_tangential,
+                   2 * Utilities::MPI::sum(Ft_stick, comm),
+                   Utilities::MPI::sum(n_stick, comm),
+                   Utilities::MPI::sum(n_slip, comm)));
+        changed += friction_changed;
         if (changed == 0 && residual < b.newton_tolerance * reference && gap_error < 1e-12 * a_est)
           return true;
         if (it > 1 && changed == 0 && changed_before == 0 && residual > residual_before && backtracks < 5)
@@ -724,7 +862,7 @@ namespace usp::impact_fe::three_d
           std::vector<types::global_dof_index> node_dofs(2);
           if (mu > 0)
             for (std::size_t i = 0; i < surface.size(); ++i)
-              if (surface[i].owned && active[i])
+              if (surface[i].owned && active[i] && !stuck[i])
                 {
                   node_dofs = {surface[i].dof[0], surface[i].dof[1]};
                   for (int a = 0; a < 2; ++a)
@@ -861,6 +999,8 @@ namespace usp::impact_fe::three_d
     stress_history = stress_trial;
     T_old          = T_now;
     u_committed    = u;
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      friction_committed[i] = active[i] ? friction_state[i] : 0;
     for (std::size_t i = 0; i < surface.size(); ++i)
       ever_active[i] = ever_active[i] || active[i];
   }
@@ -1219,6 +1359,18 @@ namespace usp::impact_fe::three_d
         format("estimated contact radius %.4g m, cell %.4g m, half width %.4g m", a_est, h, L));
 
     const double dt_base = t_est / b.steps_per_contact_time;
+    // While nodes stick, the shot oscillates tangentially on the stuck
+    // contact: the slip coordinate x_c - R theta (mass m / 3.5) on the
+    // contact's tangential stiffness, at most Mindlin's K_t = 8 G a / (2 - nu)
+    // of a rigid sphere at the estimated contact radius, period
+    // 2 pi sqrt(m / (3.5 K_t)). The explicit shot update is stable for
+    // omega dt < 2 and its phase error per period is (omega dt)^2 / 24; the
+    // step is limited to 'Steps per stick period' of that period (the
+    // constraint law: the stiffness has no penalty part).
+    const double G = b.target.shear_modulus(), nu = b.target.poisson_ratio;
+    const double stick_period = 2 * M_PI * std::sqrt(mass / (3.5 * 8 * G * a_est / (2 - nu)));
+    const double dt_stick     = stick_period / p.steps_per_stick_period;
+    bool sticking             = false; // nodes stuck at the last converged step
     double t = 0, delta = 0, vn = vn0, an = 0, F = 0, dt = dt_base;
     double xc = 0, vt = vt0, at = 0, th = 0, w = p.spin_rad_s, al = 0;
     double vn_b = vn0, vt_b = vt0, w_b = w; // at the last loaded state
@@ -1237,7 +1389,8 @@ namespace usp::impact_fe::three_d
         if (res.time_steps >= b.max_steps)
           throw SolverError("impact3d: no separation after " + std::to_string(b.max_steps) +
                             " time steps ('Time stepping/Maximum steps')");
-        const double dt_goal   = (vn < 0 && F < 0.3 * F_peak) ? 0.25 * dt_base : dt_base;
+        const double dt_goal =
+          std::min((vn < 0 && F < 0.3 * F_peak) ? 0.25 * dt_base : dt_base, sticking ? dt_stick : dt_base);
         dt                     = std::min(dt_goal, dt);
         const double delta_new = delta + vn * dt + 0.5 * an * dt * dt;
         const double xc_new    = xc + vt * dt + 0.5 * at * dt * dt;
@@ -1285,6 +1438,12 @@ namespace usp::impact_fe::three_d
           friction_slip_work += 2 * Utilities::MPI::sum(wf, comm);
         }
         commit_step(plastic_work, max_peeq);
+        {
+          int n_stuck = 0;
+          for (std::size_t i = 0; i < surface.size(); ++i)
+            n_stuck += surface[i].owned && active[i] && stuck[i];
+          sticking = stick_constraint && Utilities::MPI::sum(n_stuck, comm) > 0;
+        }
         if (vn > 0 && vn_new <= 0 && an_new < 0)
           delta_max = std::max(delta_max, delta_new - vn_new * vn_new / (2 * an_new));
         delta_max = std::max(delta_max, delta_new);
@@ -1312,7 +1471,9 @@ namespace usp::impact_fe::three_d
         // limit) ends the low-velocity runs sooner but moves the stick-slip
         // exit by 5-20 %: the small steps resolve the shot's tangential
         // oscillation (docs/theory_impact_3d.md section 5).
-        dt    = std::min(dt_base, dt * (its < 6 ? 1.5 : 1.0));
+        dt = std::min(sticking ? dt_stick : dt_base, dt * (its < 6 ? 1.5 : 1.0));
+        if (!sticking && dt < dt_base && its < 6)
+          dt = std::min(dt_base, std::max(dt, dt_stick)); // the stick limit lifted: back to the base step
         log(
           format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
           format("v = %.5g m/s, F_t = %.5g N, v_t = %.5g m/s, %.0f Newton iterations", vn, Ft_new, vt, its));
@@ -1363,16 +1524,16 @@ namespace usp::impact_fe::three_d
                                  (res.normal_velocity_out_m_s * res.normal_velocity_out_m_s +
                                   res.tangential_velocity_out_m_s * res.tangential_velocity_out_m_s) +
                                0.5 * inertia * res.spin_out_rad_s * res.spin_out_rad_s;
-    res.plastic_work_J    = Utilities::MPI::sum(plastic_work, comm);
-    res.frictional_work_J = friction_slip_work;
+    res.plastic_work_J       = Utilities::MPI::sum(plastic_work, comm);
+    res.frictional_work_J    = friction_slip_work;
     res.friction_dissipative = !(friction_slip_work < -1e-3 * res.kinetic_energy_in_J);
     if (!res.friction_dissipative)
       log(format("  warning: friction did net work on the shot (%.4g J of %.4g J in): the tangential results "
                  "are not trustworthy (stick regularisation, docs/theory_impact_3d.md section 5)",
                  friction_slip_work,
                  res.kinetic_energy_in_J));
-    res.max_peeq          = Utilities::MPI::max(max_peeq, comm);
-    res.print_radius_m    = contact_half_width_at_peak;
+    res.max_peeq       = Utilities::MPI::max(max_peeq, comm);
+    res.print_radius_m = contact_half_width_at_peak;
     {
       const auto t0 = std::chrono::steady_clock::now();
       extract(res, vtu_dir, vtu_base);

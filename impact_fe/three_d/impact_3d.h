@@ -4,8 +4,8 @@
 // incidence plane, the shot slides along +x), a distributed octree mesh
 // (p4est) refined towards the contact, small-strain J2 plasticity at the
 // quadrature points (impact_fe/j2_plasticity.h), unilateral contact by an
-// active set, Coulomb friction by a return map on the nodal tangential
-// forces with a regularised (penalty) stick, Newton with the consistent
+// active set, Coulomb friction with the stick as a constraint (stuck nodes
+// move with the shot; semi-smooth Newton on stick and slip), Newton with the consistent
 // tangent, a sparse direct solver (MUMPS) or GMRES with Trilinos ML AMG; the shot's translation
 // (normal and tangential) and spin integrated by velocity Verlet until it
 // leaves the surface; then the residual state.
@@ -25,16 +25,20 @@ namespace usp::impact_fe::three_d
     /// Shot, target material, time stepping, profile output and the fine
     /// zone of the axisymmetric model, read from the same entries.
     ImpactParameters base;
-    double impact_speed_m_s    = 3.0; // |V| ("Impact velocity")
-    double incidence_angle_deg = 0;   // between V and the inward normal; 0 = normal impact
-    double spin_rad_s          = 0;   // initial spin about +y (the normal of the incidence plane)
-    double friction_coefficient = 0;  // Coulomb mu
-    double stick_stiffness      = 100; // penalty of the regularised stick, in units of E h (-)
-    int transition_layers       = 2;   // cells of each size around the finer zone (-)
-    double linear_tolerance     = 1e-8; // GMRES ("amg" solver), relative to the right-hand side (-)
-    std::string linear_solver   = "direct"; // "direct" (sparse LU, MUMPS) or "amg" (GMRES + ML AMG)
-    double print_average_radius_m = 0;      // radius of the print-disc averages; 0: the model's print radius
-    bool write_vtu              = true;
+    double impact_speed_m_s     = 3.0; // |V| ("Impact velocity")
+    double incidence_angle_deg  = 0;   // between V and the inward normal; 0 = normal impact
+    double spin_rad_s           = 0;   // initial spin about +y (the normal of the incidence plane)
+    double friction_coefficient = 0;   // Coulomb mu
+    double stick_stiffness =
+      100; // penalty (penalty law) or complementarity parameter c (constraint law), in units of E h (-)
+    std::string stick_law =
+      "constraint"; // "constraint" (stuck nodes follow the shot) or "penalty" (regularised)
+    int transition_layers         = 2;  // cells of each size around the finer zone (-)
+    double steps_per_stick_period = 20; // time steps per period of the tangential oscillation while stuck (-)
+    double linear_tolerance       = 1e-8;     // GMRES ("amg" solver), relative to the right-hand side (-)
+    std::string linear_solver     = "direct"; // "direct" (sparse LU, MUMPS) or "amg" (GMRES + ML AMG)
+    double print_average_radius_m = 0; // radius of the print-disc averages; 0: the model's print radius
+    bool write_vtu                = true;
 
     double normal_velocity() const;     // V cos(theta)
     double tangential_velocity() const; // V sin(theta), along +x
@@ -46,15 +50,15 @@ namespace usp::impact_fe::three_d
     // target for "in", positive away from it for "out".
     double normal_velocity_in_m_s = 0, tangential_velocity_in_m_s = 0, spin_in_rad_s = 0;
     double normal_velocity_out_m_s = 0, tangential_velocity_out_m_s = 0, spin_out_rad_s = 0;
-    double restitution_normal = 0;         // out / in, normal components
+    double restitution_normal = 0; // out / in, normal components
     double peak_force_N = 0, peak_tangential_force_N = 0, contact_time_s = 0, max_penetration_m = 0;
-    double sliding_distance_m = 0;         // travel of the shot's centre along x during contact
-    double print_length_m = 0;             // extent along x of all the surface ever in contact
-    double print_width_m = 0;              // extent along y (2 x the half model's)
-    double print_centre_x_m = 0;           // x of the deepest point of the residual print
-    double print_depth_m = 0;              // residual depth there
-    double peak_residual_stress_Pa = 0;    // most compressive sigma_xx below the print centre
-    double peak_residual_stress_yy_Pa = 0; // most compressive sigma_yy there
+    double sliding_distance_m         = 0;               // travel of the shot's centre along x during contact
+    double print_length_m             = 0;               // extent along x of all the surface ever in contact
+    double print_width_m              = 0;               // extent along y (2 x the half model's)
+    double print_centre_x_m           = 0;               // x of the deepest point of the residual print
+    double print_depth_m              = 0;               // residual depth there
+    double peak_residual_stress_Pa    = 0;               // most compressive sigma_xx below the print centre
+    double peak_residual_stress_yy_Pa = 0;               // most compressive sigma_yy there
     double depth_of_peak_m = 0, compressive_depth_m = 0; // of sigma_xx
     double kinetic_energy_in_J = 0, kinetic_energy_out_J = 0, plastic_work_J = 0, frictional_work_J = 0;
     double max_peeq = 0, wall_time_s = 0, memory_MB = 0;

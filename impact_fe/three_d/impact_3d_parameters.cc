@@ -24,11 +24,12 @@ namespace usp::impact_fe::three_d
   {
     declare_impact_parameters(prm);
     prm.enter_subsection("Three-d");
-    prm.declare_entry("Incidence angle",
-                      "0",
-                      Double(0, 80),
-                      "Angle between the shot's velocity and the inward surface normal (degrees, 0 = normal "
-                      "impact, at most 80). The speed is 'Impact velocity'; the tangential part is along +x.");
+    prm.declare_entry(
+      "Incidence angle",
+      "0",
+      Double(0, 80),
+      "Angle between the shot's velocity and the inward surface normal (degrees, 0 = normal "
+      "impact, at most 80). The speed is 'Impact velocity'; the tangential part is along +x.");
     prm.declare_entry("Spin",
                       "0",
                       Double(-1e7, 1e7),
@@ -44,6 +45,23 @@ namespace usp::impact_fe::three_d
                       "Penalty of the regularised stick, in units of E h (E the target's Young's modulus, "
                       "h the fine cell size) per node (-). The result must not depend on it: "
                       "docs/theory_impact_3d.md shows 100 and 1000 agree.");
+    prm.declare_entry(
+      "Stick law",
+      "constraint",
+      dealii::Patterns::Selection("constraint|penalty"),
+      "constraint: a stuck contact node moves with the shot's surface (a constraint, like the "
+      "normal contact; the tangential force is its reaction), semi-smooth Newton on stick and "
+      "slip; 'Stick stiffness' only steers the iteration. penalty: the regularised stick "
+      "T = T_n + k (ds - du_t), k = 'Stick stiffness' E h (unstable at 100 at normal incidence, "
+      "docs/theory_impact_3d.md section 5).");
+    prm.declare_entry(
+      "Steps per stick period",
+      "20",
+      Double(4, 1000),
+      "With 'Stick law' = constraint: while contact nodes stick, the time step is at most "
+      "this fraction of the period of the shot's tangential oscillation on the stuck contact, "
+      "2 pi sqrt(m / (3.5 K_t)), K_t = 8 G a / (2 - nu) (-). Explicit shot update: stable "
+      "above pi; 20 resolves the exit velocities to 0.2 % (docs/theory_impact_3d.md).");
     prm.declare_entry("Transition layers",
                       "2",
                       Integer(1, 8),
@@ -75,17 +93,20 @@ namespace usp::impact_fe::three_d
                        "(the 3D target is quasi-static)");
     if (!p.base.rigid || p.base.adaptive_steps) // the 2D model's elastic shot and adaptive steps (issue 4)
       throw InputError(std::string("entry '") + (p.base.rigid ? "Time stepping/Adaptive" : "Shot/Rigid") +
-                       "': must be " + (p.base.rigid ? "false" : "true") + " for impact3d (rigid shot, fixed steps)");
+                       "': must be " + (p.base.rigid ? "false" : "true") +
+                       " for impact3d (rigid shot, fixed steps)");
     p.impact_speed_m_s = p.base.impact_velocity_m_s;
     p.write_vtu        = p.base.write_vtu;
     prm.enter_subsection("Three-d");
-    p.incidence_angle_deg  = prm.get_double("Incidence angle");
-    p.spin_rad_s           = prm.get_double("Spin");
-    p.friction_coefficient = prm.get_double("Friction coefficient");
-    p.stick_stiffness      = prm.get_double("Stick stiffness");
-    p.transition_layers    = prm.get_integer("Transition layers");
-    p.linear_tolerance     = prm.get_double("Linear tolerance");
-    p.linear_solver        = prm.get("Linear solver");
+    p.incidence_angle_deg    = prm.get_double("Incidence angle");
+    p.spin_rad_s             = prm.get_double("Spin");
+    p.friction_coefficient   = prm.get_double("Friction coefficient");
+    p.stick_stiffness        = prm.get_double("Stick stiffness");
+    p.stick_law              = prm.get("Stick law");
+    p.steps_per_stick_period = prm.get_double("Steps per stick period");
+    p.transition_layers      = prm.get_integer("Transition layers");
+    p.linear_tolerance       = prm.get_double("Linear tolerance");
+    p.linear_solver          = prm.get("Linear solver");
     prm.leave_subsection();
     require(p.incidence_angle_deg >= 0 && p.incidence_angle_deg <= 80,
             "Three-d/Incidence angle",

@@ -6,7 +6,7 @@ target_link_libraries(test_impact_3d PRIVATE usp_impact_3d GTest::gtest)
 usp_deal_ii_target(test_impact_3d)
 target_compile_options(test_impact_3d PRIVATE ${USP_WARNINGS})
 foreach(_t NormalImpactMatchesAxisymmetric FrictionlessKeepsTangentialVelocity
-           GrossSlidingMatchesImpulseTheory StickSlipLeavesRolling ObliqueCorrectionAt30Degrees
+           GrossSlidingMatchesImpulseTheory StickSlipConvergesInTheStep ObliqueCorrectionAt30Degrees
            NormalImpactWithFrictionStaysSymmetric)
   add_test(NAME impact_3d.${_t} COMMAND test_impact_3d --gtest_filter=Impact3D.${_t})
   set_tests_properties(impact_3d.${_t} PROPERTIES LABELS physics TIMEOUT 600)

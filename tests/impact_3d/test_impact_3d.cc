@@ -139,12 +139,12 @@ TEST(Impact3D, NormalImpactMatchesAxisymmetric)
 
 // Hard case of the friction solver: a normal impact with friction must stay
 // symmetric (no tangential velocity, no spin) and friction must dissipate.
-// At 10 m/s, mu = 0.2, the default stick stiffness 100 is unstable (the
-// tangential force grows from round-off about 100x a step: v_t out
-// -0.22 m/s, friction doing work on the shot, docs/theory_impact_3d.md
-// section 5) and the run must say so (friction_dissipative false); with
-// stiffness 10 it stays symmetric (measured v_t out 1e-8 m/s, +7.1e-6 J
-// dissipated).
+// At 10 m/s, mu = 0.2 the default stick law (constraint) keeps it so
+// (measured v_t out 1e-16 m/s, R omega 3e-16 m/s). The former penalty law at
+// its stiffness 100 is unstable there (the slip directions frozen from an
+// unconverged Newton iterate: v_t out -0.22 m/s, friction doing work on the
+// shot, docs/theory_impact_3d.md section 5) and the run must say so
+// (friction_dissipative false).
 TEST(Impact3D, NormalImpactWithFrictionStaysSymmetric)
 {
   const std::vector<std::string> normal = with(coarse,
@@ -153,24 +153,26 @@ TEST(Impact3D, NormalImpactWithFrictionStaysSymmetric)
                                                 "Impact velocity=10",
                                                 "Three-d/Incidence angle=0",
                                                 "Three-d/Friction coefficient=0.2"});
-  const Impact3DResult soft             = run(parameters_3d(with(normal, {"Three-d/Stick stiffness=10"})));
-  const Impact3DResult stiff            = run(parameters_3d(normal));
+  const Impact3DResult r                = run(parameters_3d(normal));
+  const Impact3DResult penalty          = run(parameters_3d(with(normal, {"Three-d/Stick law=penalty"})));
+  const double R                        = parameters_3d(normal).base.shot_radius();
   if (root())
-    std::printf("normal impact with friction, 10 m/s: stick stiffness 10: v_t out %.3g m/s, spin %.3g rad/s, "
-                "frictional work %.4g J (%s); stiffness 100: v_t out %.3g m/s, frictional work %.4g J (%s)\n",
-                soft.tangential_velocity_out_m_s,
-                soft.spin_out_rad_s,
-                soft.frictional_work_J,
-                soft.friction_dissipative ? "dissipative" : "NOT dissipative",
-                stiff.tangential_velocity_out_m_s,
-                stiff.frictional_work_J,
-                stiff.friction_dissipative ? "dissipative" : "NOT dissipative");
-  EXPECT_LT(std::abs(soft.tangential_velocity_out_m_s), 1e-6);
-  EXPECT_LT(std::abs(parameters_3d(normal).base.shot_radius() * soft.spin_out_rad_s), 1e-6); // R omega, m/s
-  EXPECT_GE(soft.frictional_work_J, 0);
-  EXPECT_TRUE(soft.friction_dissipative);
+    std::printf(
+      "normal impact with friction, 10 m/s: v_t out %.3g m/s, R omega %.3g m/s, frictional work %.4g J "
+      "(%s); penalty law (stiffness 100): v_t out %.3g m/s, frictional work %.4g J (%s)\n",
+      r.tangential_velocity_out_m_s,
+      R * r.spin_out_rad_s,
+      r.frictional_work_J,
+      r.friction_dissipative ? "dissipative" : "NOT dissipative",
+      penalty.tangential_velocity_out_m_s,
+      penalty.frictional_work_J,
+      penalty.friction_dissipative ? "dissipative" : "NOT dissipative");
+  EXPECT_LT(std::abs(r.tangential_velocity_out_m_s), 1e-6);
+  EXPECT_LT(std::abs(R * r.spin_out_rad_s), 1e-6); // m/s
+  EXPECT_GE(r.frictional_work_J, 0);
+  EXPECT_TRUE(r.friction_dissipative);
   // the detector: the unstable setting is flagged
-  EXPECT_FALSE(stiff.friction_dissipative);
+  EXPECT_FALSE(penalty.friction_dissipative);
 }
 
 // Frictionless oblique impact: no tangential force, so the tangential
@@ -222,30 +224,63 @@ TEST(Impact3D, GrossSlidingMatchesImpulseTheory)
   EXPECT_LT(std::abs(rel(r.spin_out_rad_s, w_theory)), 0.02);
 }
 
-// Stick and slip (mu = 0.3 at 45 degrees): the contact point comes to rest
-// and the shot leaves rolling; rigid-body theory gives v_t,out = 5/7 v_t,in
-// and omega_out R = v_t,out. (Stick stiffness 100; 1000 does not reach
-// rolling on this mesh: docs/theory_impact_3d.md, an open point.)
-TEST(Impact3D, StickSlipLeavesRolling)
+// Stick and slip (mu = 0.3 at 45 degrees: slides, then sticks): the exit
+// velocities must be converged in the time step and free of the stick
+// law's iteration parameter. Halving the step while nodes stick ('Steps per
+// stick period' 20 -> 40) and a 10x smaller 'Stick stiffness' (c, which only
+// steers the semi-smooth Newton) must move v_t out and R omega_out by less
+// than 1 % (MEASURED_CONVERGENCE). Rigid-body theory (rolling at exit,
+// v_t = R omega = 5/7 v_t,in = 1.515 m/s) ignores the tangential compliance
+// of the stuck contact: the shot leaves with v_t about 11 % below it and
+// overspinning (contact point reversed, as Maw, Barber and Fawcett's
+// elastic theory has it); printed, and bounded by gross sliding below and
+// rolling above.
+TEST(Impact3D, StickSlipConvergesInTheStep)
 {
-  const Impact3DParameters p =
-    parameters_3d(with(cheap, {"Three-d/Incidence angle=45", "Three-d/Friction coefficient=0.3"}));
-  const Impact3DResult a = run(p);
+  const std::vector<std::string> base =
+    with(cheap, {"Three-d/Incidence angle=45", "Three-d/Friction coefficient=0.3"});
+  const Impact3DParameters p = parameters_3d(base);
+  const double R             = p.base.shot_radius();
+  const Impact3DResult a     = run(p);
+  const Impact3DResult fine  = run(parameters_3d(with(base, {"Three-d/Steps per stick period=40"})));
+  const Impact3DResult soft  = run(parameters_3d(with(base, {"Three-d/Stick stiffness=10"})));
+  const double rolling       = 5.0 / 7.0 * a.tangential_velocity_in_m_s;
+  const double sliding =
+    a.tangential_velocity_in_m_s - 0.3 * (a.normal_velocity_in_m_s + a.normal_velocity_out_m_s);
   if (root())
-    std::printf("stick-slip mu 0.3, 45 deg: tangential velocity out %.6g m/s (5/7 v_t,in %.6g, %+.3f %%), "
-                "R omega_out %.6g m/s, peak residual sigma_xx %.5g Pa, sigma_yy %.5g Pa, restitution %.5f\n",
-                a.tangential_velocity_out_m_s,
-                5.0 / 7.0 * a.tangential_velocity_in_m_s,
-                100 * rel(a.tangential_velocity_out_m_s, 5.0 / 7.0 * a.tangential_velocity_in_m_s),
-                p.base.shot_radius() * a.spin_out_rad_s,
-                a.peak_residual_stress_Pa,
-                a.peak_residual_stress_yy_Pa,
-                a.restitution_normal);
-  // 1 % with the former AMG solver; with the exact solves the stick/slip
-  // path changes (6 step cuts) and the exit is 1.0 % / 3.6 % off: an open
-  // point of the stick regularisation (docs/theory_impact_3d.md)
-  EXPECT_LT(std::abs(rel(a.tangential_velocity_out_m_s, 5.0 / 7.0 * a.tangential_velocity_in_m_s)), 0.02);
-  EXPECT_LT(std::abs(rel(p.base.shot_radius() * a.spin_out_rad_s, a.tangential_velocity_out_m_s)), 0.05);
+    {
+      std::printf(
+        "stick-slip mu 0.3, 45 deg: v_t out %.6g m/s (rolling 5/7 v_t,in %.6g: %+.2f %%; gross "
+        "sliding %.6g), R omega_out %.6g m/s, %d steps; peak residual sigma_xx %.5g Pa, sigma_yy %.5g Pa\n",
+        a.tangential_velocity_out_m_s,
+        rolling,
+        100 * rel(a.tangential_velocity_out_m_s, rolling),
+        sliding,
+        R * a.spin_out_rad_s,
+        a.time_steps,
+        a.peak_residual_stress_Pa,
+        a.peak_residual_stress_yy_Pa);
+      std::printf("  step halved while stuck: v_t out %.6g (%+.3f %%), R omega %.6g (%+.3f %%), %d steps; "
+                  "stick stiffness 10: v_t out %.6g (%+.3f %%), R omega %.6g (%+.3f %%)\n",
+                  fine.tangential_velocity_out_m_s,
+                  100 * rel(a.tangential_velocity_out_m_s, fine.tangential_velocity_out_m_s),
+                  R * fine.spin_out_rad_s,
+                  100 * rel(a.spin_out_rad_s, fine.spin_out_rad_s),
+                  fine.time_steps,
+                  soft.tangential_velocity_out_m_s,
+                  100 * rel(soft.tangential_velocity_out_m_s, a.tangential_velocity_out_m_s),
+                  R * soft.spin_out_rad_s,
+                  100 * rel(soft.spin_out_rad_s, a.spin_out_rad_s));
+    }
+  EXPECT_LT(std::abs(rel(a.tangential_velocity_out_m_s, fine.tangential_velocity_out_m_s)), 0.01);
+  EXPECT_LT(std::abs(rel(a.spin_out_rad_s, fine.spin_out_rad_s)), 0.01);
+  EXPECT_LT(std::abs(rel(soft.tangential_velocity_out_m_s, a.tangential_velocity_out_m_s)), 0.01);
+  EXPECT_LT(std::abs(rel(soft.spin_out_rad_s, a.spin_out_rad_s)), 0.01);
+  // between gross sliding and rolling, friction dissipative
+  EXPECT_GT(a.tangential_velocity_out_m_s, sliding);
+  EXPECT_LT(a.tangential_velocity_out_m_s, rolling);
+  EXPECT_TRUE(a.friction_dissipative);
+  EXPECT_GE(a.frictional_work_J, 0);
   // the print is asymmetric: the stress along the sliding differs from that across it
   EXPECT_GT(std::abs(rel(a.peak_residual_stress_Pa, a.peak_residual_stress_yy_Pa)), 0.01);
 }
