@@ -14,8 +14,8 @@ namespace usp::impact_fe::three_d
   {
     // C(theta, V) - 1 measured by bench_angle_criterion (Q1, 3 cells per
     // contact radius, 20 steps per contact time, mu = 0.2, Al 2024-T351,
-    // 3 mm 100Cr6), normalised by theta = 0 at the same V;
-    // docs/theory_impact_3d.md, section 4.
+    // 3 mm 100Cr6, the stick as a constraint: 2026-12-14), normalised by
+    // theta = 0 at the same V; docs/theory_impact_3d.md, section 4.
     constexpr std::array<double, 6> angles = {{0, 15, 30, 45, 60, 75}};
     struct Row
     {
@@ -23,12 +23,12 @@ namespace usp::impact_fe::three_d
       std::array<double, 6> correction;
     };
     const std::vector<Row> table = {
-      {4.0, {{0.0, -0.0577, -0.0837, -0.0935, -0.0971, -0.0589}}},
+      {4.0, {{0.0, -0.0068, -0.0541, -0.0850, -0.0792, -0.0661}}},
     };
 
     double row_value(const Row &r, double theta)
     {
-      theta = std::clamp(theta, angles.front(), angles.back());
+      theta         = std::clamp(theta, angles.front(), angles.back());
       std::size_t k = 0;
       while (k + 2 < angles.size() && theta > angles[k + 1])
         ++k;
@@ -72,21 +72,21 @@ namespace usp::impact_fe::three_d
   {
     require(!depth_m.empty(), "depth grid", 0.0, "at least one depth");
     Impact3DParameters p;
-    p.base                      = base;
-    p.base.velocities_m_s       = {};
-    p.base.dynamic_target       = false;
-    p.base.write_vtu            = false;
-    p.impact_speed_m_s          = speed_m_s;
-    p.incidence_angle_deg       = theta_deg;
-    p.friction_coefficient      = mu;
-    p.write_vtu                 = false;
-    const double zmax           = *std::max_element(depth_m.begin(), depth_m.end());
-    p.base.profile_depth_m      = std::max(zmax, 1e-9);
-    p.base.profile_points       = std::max(p.base.profile_points, 21);
+    p.base                 = base;
+    p.base.velocities_m_s  = {};
+    p.base.dynamic_target  = false;
+    p.base.write_vtu       = false;
+    p.impact_speed_m_s     = speed_m_s;
+    p.incidence_angle_deg  = theta_deg;
+    p.friction_coefficient = mu;
+    p.write_vtu            = false;
+    const double zmax      = *std::max_element(depth_m.begin(), depth_m.end());
+    p.base.profile_depth_m = std::max(zmax, 1e-9);
+    p.base.profile_points  = std::max(p.base.profile_points, 21);
     ObliqueProfile out;
-    out.result  = simulate_impact_3d(p, comm);
-    out.depth_m = depth_m;
-    const auto &z = out.result.depth_m;
+    out.result             = simulate_impact_3d(p, comm);
+    out.depth_m            = depth_m;
+    const auto &z          = out.result.depth_m;
     const auto interpolate = [&](const std::vector<double> &s) {
       std::vector<double> v;
       for (double d : depth_m)

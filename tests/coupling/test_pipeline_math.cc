@@ -225,8 +225,8 @@ TEST(ObliqueImpacts, AxisymmetricModelCarriesTheTableError)
 {
   // Model = axisymmetric: no 3D run; the error of treating every impact by
   // its normal velocity is the mean |C - 1| of the correction table measured
-  // in 3D (impact_fe/three_d/angle_criterion.h: C = 0.916 at 30 deg). Half
-  // the impacts normal (C = 1), half at 30 deg and a speed of 4 m/s: 0.042.
+  // in 3D (impact_fe/three_d/angle_criterion.h: C = 0.9459 at 30 deg). Half
+  // the impacts normal (C = 1), half at 30 deg and a speed of 4 m/s: 0.027.
   ObliqueParameters op;
   op.three_d = false;
   ImpactRecord record;
@@ -242,7 +242,7 @@ TEST(ObliqueImpacts, AxisymmetricModelCarriesTheTableError)
   const ObliqueCorrection c = compute_oblique_correction(op, ip, record, true, 1.0, "key", "", "", {});
   EXPECT_EQ(c.impacts_three_d, 0u);
   EXPECT_EQ(c.impacts_axisymmetric, 10u);
-  EXPECT_NEAR(c.below_threshold_error, 0.5 * (1 - 0.916), 0.002);
+  EXPECT_NEAR(c.below_threshold_error, 0.5 * (1 - 0.9459), 0.002);
   EXPECT_EQ(c.runs_computed, 0);
   for (const double x : c.averaged_change)
     EXPECT_EQ(x, 0.0);

@@ -290,8 +290,10 @@ TEST(Impact3D, StickSlipConvergesInTheStep)
 // 30 degrees, 4 m/s, mu = 0.2, on the table's mesh (Q1, 3 cells per
 // contact radius, 20 steps per contact time, profile to 5 contact radii):
 //     C = [peak_3d(30 deg) / peak_axi(V cos 30)] / [peak_3d(0) / peak_axi(V)]
-// of the print-averaged sigma_rr. The table says 0.9163; the effect it
-// corrects is 8.4 %, so 0.01 tells a changed model or table from round-off.
+// of the print-averaged sigma_rr. The table says 0.9459 (remeasured with
+// the stick as a constraint; 0.9163 with the former penalty law); the
+// effect it corrects is 5.4 %, so 0.01 tells a changed model or table from
+// round-off.
 TEST(Impact3D, ObliqueCorrectionAt30Degrees)
 {
   const auto ratio = [](double theta) {
