@@ -39,12 +39,15 @@ namespace usp::impact_fe::three_d
                       "0",
                       Double(0, 2),
                       "Coulomb friction coefficient mu between shot and target (-); 0: frictionless.");
-    prm.declare_entry("Stick stiffness",
-                      "100",
-                      Double(1, 1e6),
-                      "Penalty of the regularised stick, in units of E h (E the target's Young's modulus, "
-                      "h the fine cell size) per node (-). The result must not depend on it: "
-                      "docs/theory_impact_3d.md shows 100 and 1000 agree.");
+    prm.declare_entry(
+      "Stick stiffness",
+      "100",
+      Double(1, 1e6),
+      "In units of E h (E the target's Young's modulus, h the fine cell size) per node (-). "
+      "Stick law = constraint: the cap c of the slip tangent mu P / |s| and the slip mu P / c "
+      "below which a slipping node sticks; it steers the iteration only (10, 100 and 1000 move "
+      "the stick-slip exit by 0.03 %, docs/theory_impact_3d.md section 5). Stick law = "
+      "penalty: the stick penalty k / (E h).");
     prm.declare_entry(
       "Stick law",
       "constraint",
@@ -54,14 +57,13 @@ namespace usp::impact_fe::three_d
       "slip; 'Stick stiffness' only steers the iteration. penalty: the regularised stick "
       "T = T_n + k (ds - du_t), k = 'Stick stiffness' E h (unstable at 100 at normal incidence, "
       "docs/theory_impact_3d.md section 5).");
-    prm.declare_entry(
-      "Steps per stick period",
-      "20",
-      Double(4, 1000),
-      "With 'Stick law' = constraint: while contact nodes stick, the time step is at most "
-      "this fraction of the period of the shot's tangential oscillation on the stuck contact, "
-      "2 pi sqrt(m / (3.5 K_t)), K_t = 8 G a / (2 - nu) (-). Explicit shot update: stable "
-      "above pi; 20 resolves the exit velocities to 0.2 % (docs/theory_impact_3d.md).");
+    prm.declare_entry("Steps per stick period",
+                      "20",
+                      Double(4, 1000),
+                      "With 'Stick law' = constraint: while contact nodes stick, the time step is at most "
+                      "1/this of the period of the shot's tangential oscillation on the stuck contact, "
+                      "2 pi sqrt(m / (3.5 K_t)), K_t = 8 G a / (2 - nu) (-). Explicit shot update: stable "
+                      "above pi; 20 resolves the exit velocities to 0.2 % (docs/theory_impact_3d.md).");
     prm.declare_entry("Transition layers",
                       "2",
                       Integer(1, 8),
