@@ -217,7 +217,7 @@ namespace usp::impact_fe::three_d
     std::vector<char> friction_committed; // the state of the last converged step (constraint law, owned)
     std::vector<char> stuck;              // stuck active nodes (constraint law, all locally relevant)
     std::vector<double> slip_length;      // |s| of the iteration's slip direction, 0 if not from s
-    double c_stick                             = 0; // complementarity parameter of the constraint law (N/m)
+    double c_stick                             = 0;     // cap of the slip tangent, constraint law (N/m)
     bool stick_constraint                      = false; // 'Stick law' = constraint
     static constexpr int freeze_friction_after = 6;
     long long n_surface_global                 = 0;
@@ -622,9 +622,9 @@ namespace usp::impact_fe::three_d
         // With 'Stick law' = constraint the owner also decides stick or slip
         // (flag 2: active and stuck), from the iterate: a stuck node slips
         // when its reaction leaves the cone, |T| > mu P; a slipping one
-        // sticks when z = T + c s falls inside it (s the slip of the shot over
-        // the node in this step; c only steers the iteration, the converged
-        // state does not depend on it). Nodes that enter the contact stick.
+        // sticks when its slip s (of the shot over the node in this step)
+        // turns against the force or falls below mu P / c (c only steers the
+        // iteration). Nodes that enter the contact stick.
         long long changed = 0, friction_changed = 0;
         flags_owned = 0;
         for (std::size_t i = 0; i < surface.size(); ++i)
@@ -1365,7 +1365,7 @@ namespace usp::impact_fe::three_d
     // of a rigid sphere at the estimated contact radius, period
     // 2 pi sqrt(m / (3.5 K_t)). The explicit shot update is stable for
     // omega dt < 2 and its phase error per period is (omega dt)^2 / 24; the
-    // step is limited to 'Steps per stick period' of that period (the
+    // step is limited to 1 / 'Steps per stick period' of that period (the
     // constraint law: the stiffness has no penalty part).
     const double G = b.target.shear_modulus(), nu = b.target.poisson_ratio;
     const double stick_period = 2 * M_PI * std::sqrt(mass / (3.5 * 8 * G * a_est / (2 - nu)));
@@ -1438,6 +1438,7 @@ namespace usp::impact_fe::three_d
           friction_slip_work += 2 * Utilities::MPI::sum(wf, comm);
         }
         commit_step(plastic_work, max_peeq);
+        const bool was_sticking = sticking;
         {
           int n_stuck = 0;
           for (std::size_t i = 0; i < surface.size(); ++i)
@@ -1472,8 +1473,8 @@ namespace usp::impact_fe::three_d
         // exit by 5-20 %: the small steps resolve the shot's tangential
         // oscillation (docs/theory_impact_3d.md section 5).
         dt = std::min(sticking ? dt_stick : dt_base, dt * (its < 6 ? 1.5 : 1.0));
-        if (!sticking && dt < dt_base && its < 6)
-          dt = std::min(dt_base, std::max(dt, dt_stick)); // the stick limit lifted: back to the base step
+        if (was_sticking && !sticking && dt >= dt_stick * (1 - 1e-9))
+          dt = dt_base; // the stick limit lifted (not a cut): back to the base step
         log(
           format("  step t = %.4g s: delta = %.5g m, F = %.5g N, ", t, delta, F) +
           format("v = %.5g m/s, F_t = %.5g N, v_t = %.5g m/s, %.0f Newton iterations", vn, Ft_new, vt, its));
