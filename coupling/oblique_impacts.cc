@@ -33,13 +33,14 @@ namespace usp::coupling
       "change against the normal impact, D(z; V_n, theta) = sigma_3(V_n/cos theta, theta) - "
       "sigma_3(V_n, 0), interpolated on a grid of 3D runs; the run says how many impacts took which "
       "model (docs/theory_pipeline.md).");
-    prm.declare_entry("Threshold angle",
-                      "13",
-                      Patterns::Double(0, 80),
-                      "Incidence angle (deg, 0 = normal) above which an impact is modelled in 3D. The "
-                      "default is the criterion measured for a 3 mm steel shot on Al 2024-T351 with "
-                      "friction 0.2 at a 5 % tolerance (docs/theory_impact_3d.md section 5; "
-                      "bench_angle_criterion measures it for other cases). In [0, 80].");
+    prm.declare_entry(
+      "Threshold angle",
+      "29",
+      Patterns::Double(0, 80),
+      "Incidence angle (deg, 0 = normal) above which an impact is modelled in 3D. The "
+      "default is the criterion measured for a 3 mm steel shot on Al 2024-T351 with "
+      "friction 0.2 at a 5 % tolerance, with the stick as a constraint (docs/theory_impact_3d.md section 4; "
+      "bench_angle_criterion measures it for other cases). In [0, 80].");
     prm.declare_entry("Friction coefficient",
                       "0.2",
                       Patterns::Double(0, 2),
