@@ -24,6 +24,7 @@ namespace usp::impact_fe::three_d
     };
     const std::vector<Row> table = {
       {4.0, {{0.0, -0.0068, -0.0541, -0.0850, -0.0792, -0.0661}}},
+      {10.0, {{0.0, +0.0077, -0.0326, -0.0732, -0.0965, -0.0895}}},
     };
 
     double row_value(const Row &r, double theta)

@@ -5,6 +5,7 @@
 
 #include "coupling/oblique_impacts.h"
 #include "coupling/pipeline.h"
+#include "impact_fe/three_d/angle_criterion.h"
 
 using namespace usp::coupling;
 
@@ -219,6 +220,26 @@ TEST(PaintedCoverage, UniformPrintsFollowAvramiClusteredOnesDoNot)
   // A print straddling the edge is clipped to the sample.
   const auto edge = paint_coverage({0.0}, {0.025}, {2e-3}, L, B, 1, 1, 1e-4);
   EXPECT_NEAR(edge.back(), 0.5 * M_PI * 1e-6 / (L * B), 0.03 * M_PI * 1e-6 / (L * B));
+}
+
+// The measured correction table (docs/theory_impact_3d.md section 4): its
+// nodes, linear in theta and in the speed between the 4 and 10 m/s rows,
+// clamped outside, and the 5 % thresholds it gives (29 and 36.5 deg).
+TEST(ObliqueImpacts, CorrectionTableInterpolatesInAngleAndSpeed)
+{
+  using namespace usp::impact_fe::three_d;
+  EXPECT_DOUBLE_EQ(averaged_peak_correction(0, 4), 1.0);
+  EXPECT_NEAR(averaged_peak_correction(30, 4), 1 - 0.0541, 1e-12);
+  EXPECT_NEAR(averaged_peak_correction(30, 10), 1 - 0.0326, 1e-12);
+  EXPECT_NEAR(averaged_peak_correction(37.5, 4), 1 - 0.5 * (0.0541 + 0.0850), 1e-12);
+  EXPECT_NEAR(averaged_peak_correction(30, 7), 1 - 0.5 * (0.0541 + 0.0326), 1e-12);
+  EXPECT_DOUBLE_EQ(averaged_peak_correction(45, 2), averaged_peak_correction(45, 4));
+  EXPECT_DOUBLE_EQ(averaged_peak_correction(45, 16), averaged_peak_correction(45, 10));
+  EXPECT_DOUBLE_EQ(averaged_peak_correction(85, 4), averaged_peak_correction(75, 4));
+  EXPECT_NEAR(threshold_angle_deg(4, 0.05), 29.0, 0.5);
+  EXPECT_NEAR(threshold_angle_deg(10, 0.05), 36.5, 0.5);
+  EXPECT_FALSE(three_d_needed(20, 4, 0.05));
+  EXPECT_TRUE(three_d_needed(45, 10, 0.05));
 }
 
 TEST(ObliqueImpacts, AxisymmetricModelCarriesTheTableError)
