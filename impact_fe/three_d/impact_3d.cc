@@ -596,13 +596,14 @@ namespace usp::impact_fe::three_d
               if (surface[i].owned)
                 gap_error = std::max(gap_error, std::abs(gap));
               if (stuck[i]) // the node moves with the shot's surface: no slip in this step
-                for (int a = 0; a < 2; ++a)
-                  {
-                    const double s =
-                      (a == 0 ? ds_shot : 0.0) - (u(surface[i].dof[a]) - u_committed(surface[i].dof[a]));
-                    newton_constraints.add_line(surface[i].dof[a]);
-                    newton_constraints.set_inhomogeneity(surface[i].dof[a], s);
-                  }
+                {
+                  const Tensor<1, 2> s = slip_of(i, ds_shot);
+                  for (int a = 0; a < 2; ++a)
+                    {
+                      newton_constraints.add_line(surface[i].dof[a]);
+                      newton_constraints.set_inhomogeneity(surface[i].dof[a], s[a]);
+                    }
+                }
             }
         for (const auto &kv : dirichlet)
           if (!newton_constraints.is_constrained(kv.first))
@@ -653,9 +654,10 @@ namespace usp::impact_fe::three_d
               }
             else if (mu > 0)
               {
-                Tensor<1, 2> Ttr = T_old[i];
-                Ttr[0] += k_stick * (ds_shot - (u(surface[i].dof[0]) - u_committed(surface[i].dof[0])));
-                Ttr[1] += k_stick * (0 - (u(surface[i].dof[1]) - u_committed(surface[i].dof[1])));
+                Tensor<1, 2> Ttr     = T_old[i];
+                const Tensor<1, 2> s = slip_of(i, ds_shot);
+                Ttr[0] += k_stick * s[0];
+                Ttr[1] += k_stick * s[1];
                 const double limit = mu * std::max(P, 0.0), norm = Ttr.norm();
                 double K[2][2] = {{k_stick, 0}, {0, k_stick}};
                 // Stick or slip from the trial force; after a few iterations
@@ -1324,10 +1326,8 @@ namespace usp::impact_fe::three_d
           for (std::size_t i = 0; i < surface.size(); ++i)
             if (surface[i].owned && active[i])
               {
-                const double dux = u(surface[i].dof[0]) - u_committed(surface[i].dof[0]);
-                const double duy = u(surface[i].dof[1]) - u_committed(surface[i].dof[1]);
-                wf += 0.5 * (T_now[i][0] + T_old[i][0]) * (ds_shot - dux) +
-                      0.5 * (T_now[i][1] + T_old[i][1]) * (-duy);
+                const Tensor<1, 2> s = slip_of(i, ds_shot);
+                wf += 0.5 * (T_now[i][0] + T_old[i][0]) * s[0] + 0.5 * (T_now[i][1] + T_old[i][1]) * s[1];
               }
           friction_slip_work += 2 * Utilities::MPI::sum(wf, comm);
         }
