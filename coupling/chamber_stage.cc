@@ -189,6 +189,30 @@ namespace usp::coupling
         Double(0, 100),
         "Edge of the cells of the neighbour search, m (0 to 100); 0: automatic (about one ball "
         "per cell, at least one diameter). Changes speed, not results.");
+      prm.declare_entry(
+        "Wall time budget",
+        "0",
+        Double(0, 1e9),
+        "Wall time the run may take, s (0 to 1e9; 0: no limit). When spent the run ends cleanly at "
+        "the last event: impacts.h5, summary.json (budget_exhausted: \"wall time\") and a checkpoint "
+        "are written for the simulated window only; `--restart` with a larger budget continues it.");
+      prm.declare_entry(
+        "Event budget",
+        "0",
+        Integer(0),
+        "Events (collisions and neighbour-shell exits) the run may process since t = 0, those before "
+        "a restart included, unitless (integer >= 0; 0: no limit). When spent the run ends as with "
+        "'Wall time budget' (budget_exhausted: \"event budget\"); the same budget stops at the same "
+        "event on every machine.");
+      prm.declare_entry(
+        "Stall limit",
+        "1e4",
+        Double(0, 1e12),
+        "Guard against inelastic collapse and event storms, events per simulated ms per shot (0 to "
+        "1e12; 0: off): when a window of max(1e6, 2000 N) events advances the simulated time so "
+        "little that the rate exceeds this, the run stops with the figure, the busiest shot and "
+        "surface (summary.json: stalled, stop_message) and exit code 3. The study scenes run at "
+        "about 0.5 (docs/theory_chamber.md).");
     }
     {
       Section s(prm, "Coverage");
@@ -306,6 +330,9 @@ namespace usp::coupling
       p.initial_speed  = prm.get_double("Initial speed");
       p.initial_height = prm.get_double("Initial height");
       p.cell_size      = prm.get_double("Cell size");
+      p.wall_time_budget             = prm.get_double("Wall time budget");
+      p.event_budget                 = static_cast<std::uint64_t>(prm.get_integer("Event budget"));
+      p.stall_events_per_ms_per_shot = prm.get_double("Stall limit");
     }
     {
       Section s(prm, "Coverage");
@@ -548,10 +575,19 @@ namespace usp::coupling
     int spin_samples      = 0;
     double next_checkpoint =
       prm.checkpoint_interval > 0 ? sim->time() + prm.checkpoint_interval : 2 * prm.end_time;
-    for (double t = sim->time(); t < prm.end_time;)
+    auto write_checkpoint = [&]() {
+      // Written atomically: a run killed while writing keeps the previous one.
+      std::ostringstream out;
+      sim->save_checkpoint(out);
+      write_file_atomic(folder.path("checkpoint.bin"), out.str());
+      folder.log_file_only("chamber: checkpoint at t = " + fmt(sim->time()) + " s");
+    };
+    for (double t = sim->time(); t < prm.end_time && !sim->stopped();)
       {
         t = std::min({prm.end_time, t + flush_interval, next_checkpoint});
         sim->run_until(t, [&](double now) { progress.update(now); });
+        if (sim->stopped())
+          t = sim->time();
         progress.update(t);
         drain();
         if (t > prm.warm_up_time)
@@ -560,26 +596,41 @@ namespace usp::coupling
             spin_share_sum += kinetic > 0 ? sim->rotational_energy() / kinetic : 0.0;
             ++spin_samples;
           }
-        if (t >= next_checkpoint && t < prm.end_time)
+        if (t >= next_checkpoint && t < prm.end_time && !sim->stopped())
           {
-            // Written atomically: a run killed while writing keeps the previous one.
-            std::ostringstream out;
-            sim->save_checkpoint(out);
-            write_file_atomic(folder.path("checkpoint.bin"), out.str());
-            folder.log_file_only("chamber: checkpoint at t = " + fmt(t) + " s");
+            write_checkpoint();
             next_checkpoint += prm.checkpoint_interval;
           }
       }
     progress.finish();
+    // A budget ends the run where it is: its figures cover [warm-up, the
+    // last event] only, and a checkpoint there lets `--restart` with a
+    // larger budget go on (not after a stall: that state cannot go on).
+    const auto stop = sim->stop_reason();
+    if (stop != dynamics::StopReason::none)
+      {
+        if (stop != dynamics::StopReason::stall && prm.checkpoint_interval > 0)
+          write_checkpoint();
+        const char *entry = stop == dynamics::StopReason::wall_time ? "Run/Wall time budget"
+                            : stop == dynamics::StopReason::events  ? "Run/Event budget"
+                                                                    : "Run/Stall limit";
+        folder.log("chamber: " + std::string(stop == dynamics::StopReason::stall ? "error" : "warning") +
+                   ": stopped early ('" + entry + "'): " + sim->stop_message() +
+                   "; the figures below cover the simulated " + fmt(sim->time()) + " s of 'Run/End time' = " +
+                   fmt(prm.end_time) + " s only");
+      }
+    const double simulated_end = std::min(prm.end_time, sim->time());
+    dynamics::ChamberParameters window_prm = prm; // the statistics' window: what was simulated
+    window_prm.end_time                    = std::max(prm.warm_up_time, simulated_end);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     result.impacts           = sim->impacts();
-    result.statistics        = dynamics::compute_statistics(result.impacts, prm);
+    result.statistics        = dynamics::compute_statistics(result.impacts, window_prm);
     result.counts            = sim->counts();
     result.balance           = sim->balance();
     result.wall_seconds      = wall;
     result.events_per_second = wall > 0 ? result.counts.events() / wall : 0;
-    const double window      = std::max(0.0, prm.end_time - prm.warm_up_time);
+    const double window      = std::max(0.0, simulated_end - prm.warm_up_time);
     const double weight      = sim->size() * prm.shot_mass() * prm.gravity;
     double impulse = 0, dissipated = 0;
     for (int k = 0; k < dynamics::n_surfaces; ++k)
@@ -626,7 +677,8 @@ namespace usp::coupling
     h5.set_attribute("shot_density_kg_m3", prm.shot_density);
     h5.set_attribute("dynamic_hardness_Pa", prm.sample_dynamic_hardness);
     h5.set_attribute("warm_up_time_s", prm.warm_up_time);
-    h5.set_attribute("end_time_s", prm.end_time);
+    h5.set_attribute("end_time_s", simulated_end);
+    h5.set_attribute("requested_end_time_s", prm.end_time);
     h5.close();
 
     JsonObject j;
@@ -656,7 +708,15 @@ namespace usp::coupling
       .add("energy_ledger_residual_J", result.energy_ledger_residual_J)
       .add("rotational_energy_share", result.rotational_energy_share)
       .add("shot_count", static_cast<std::int64_t>(sim->size()))
-      .add("seed", static_cast<std::int64_t>(prm.seed));
+      .add("seed", static_cast<std::int64_t>(prm.seed))
+      .add("simulated_time_s", simulated_end)
+      .add("end_time_s", prm.end_time)
+      .add("statistics_window_s", window)
+      .add("complete", stop == dynamics::StopReason::none);
+    if (stop == dynamics::StopReason::wall_time || stop == dynamics::StopReason::events)
+      j.add("budget_exhausted", dynamics::stop_reason_name(stop)).add("stop_message", sim->stop_message());
+    if (stop == dynamics::StopReason::stall)
+      j.add("stalled", true).add("stop_message", sim->stop_message());
     folder.write_text("summary.json", j.str() + "\n");
 
     char line[256];
@@ -698,6 +758,12 @@ namespace usp::coupling
       }
     if (make_plots)
       plot(folder);
+    result.stop_reason   = stop;
+    result.stop_message  = sim->stop_message();
+    result.simulated_end = simulated_end;
+    if (stop == dynamics::StopReason::stall)
+      throw SolverError("chamber: " + sim->stop_message() + " (outputs written for t <= " + fmt(simulated_end) +
+                        " s; see 'Run/Stall limit' and 'Restitution/Elastic below')");
     return result;
   }
 

@@ -37,10 +37,19 @@ namespace usp::coupling
     double energy_ledger_residual_J = 0; // round-off check of the bookkeeping
     double rotational_energy_share =
       0; // spin / total kinetic energy, mean over the flushes after the warm-up
+    // A budget ('Run/Wall time budget', 'Run/Event budget') ends the run
+    // early: stop_reason says which, and every figure above covers
+    // [warm-up, simulated_end] only. A stall throws SolverError instead
+    // (after writing the outputs).
+    dynamics::StopReason stop_reason = dynamics::StopReason::none;
+    std::string stop_message;
+    double simulated_end = 0; // s
   };
 
   /// Runs the chamber and writes ctx.folder/impacts.h5, summary.json and
-  /// the plots (if p.make_plots). The seed is ctx.seed.
+  /// the plots (if p.make_plots). The seed is ctx.seed. Budgets:
+  /// p.wall_time_budget, p.event_budget (result.stop_reason); a stall
+  /// (p.stall_events_per_ms_per_shot) throws SolverError after writing.
   ChamberStageResult run_chamber_stage(const dynamics::ChamberParameters &p, usp::RunContext &ctx);
 
   /// Writes one histogram (NAME/lower_edge in UNIT, NAME/percent) of WHAT.

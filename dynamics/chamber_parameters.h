@@ -89,6 +89,16 @@ namespace usp::dynamics
     // order of simultaneous events); not a ParameterHandler entry.
     double neighbour_shell = 0.0;
 
+    // Budgets and the stall guard (Simulation::run_until stops early and
+    // says why: Simulation::stop_reason()). None of them changes the
+    // trajectories, only where the run ends.
+    double wall_time_budget    = 0; // s of wall time from the Simulation's construction (0: none)
+    std::uint64_t event_budget = 0; // events (collisions + shell exits) since t = 0, a restart's included (0: none)
+    // Stall (inelastic collapse, an event storm): stop when a window of
+    // max(1e6, 2000 N) events advances the simulated time so little that
+    // the rate exceeds this many events per simulated ms per shot (0: off).
+    double stall_events_per_ms_per_shot = 1e4;
+
     // Dent law for the coverage (statistics.h).
     double sample_dynamic_hardness = 1.5e9; // Pa
     double coverage_resolution     = 50e-6; // m, pixel size of the coverage map

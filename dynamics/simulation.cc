@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iomanip>
+#include <limits>
 #include <istream>
 #include <ostream>
 #include <sstream>
@@ -867,15 +869,136 @@ namespace usp::dynamics
       }
   }
 
+  const char *stop_reason_name(StopReason r)
+  {
+    switch (r)
+      {
+        case StopReason::wall_time:
+          return "wall time";
+        case StopReason::events:
+          return "event budget";
+        case StopReason::stall:
+          return "stall";
+        default:
+          return "none";
+      }
+  }
+
   void Simulation::run_until(double t,
                              const std::function<void(double)> &progress,
                              std::uint64_t progress_events)
   {
     std::uint64_t n = 0;
-    while (step(t))
-      if (progress && ++n % progress_events == 0)
-        progress(now);
-    observed = std::max(now, t);
+    while (stop == StopReason::none)
+      {
+        if (prm.event_budget > 0 && count.events() >= prm.event_budget)
+          {
+            stop = StopReason::events;
+            std::ostringstream m;
+            m << "event budget of " << prm.event_budget << " events spent at t = " << now
+              << " s simulated";
+            stop_text = m.str();
+            break;
+          }
+        if (!step(t))
+          break;
+        ++n;
+        if (progress && n % progress_events == 0)
+          progress(now);
+        if (n % 4096 == 0 && over_budget(t))
+          break;
+      }
+    observed = stop == StopReason::none ? std::max(now, t) : now;
+  }
+
+  // The wall-time budget and the stall guard, checked every 4096 events.
+  bool Simulation::over_budget(double limit)
+  {
+    if (prm.wall_time_budget > 0)
+      {
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        if (wall > prm.wall_time_budget)
+          {
+            stop = StopReason::wall_time;
+            std::ostringstream m;
+            m << "wall-time budget of " << prm.wall_time_budget << " s spent (" << wall << " s) at t = " << now
+              << " s simulated";
+            stop_text = m.str();
+            return true;
+          }
+      }
+    const std::uint64_t window = std::max<std::uint64_t>(1000000, 2000 * particles.size());
+    const std::uint64_t done   = count.events() - window_events;
+    if (prm.stall_events_per_ms_per_shot > 0 && done >= window)
+      {
+        const double dt   = now - window_start;
+        const double rate = dt > 0 ? done / (dt * 1e3) : std::numeric_limits<double>::infinity();
+        if (rate > prm.stall_events_per_ms_per_shot * particles.size())
+          {
+            diagnose_stall(rate, done, dt, limit);
+            return true;
+          }
+        window_events = count.events();
+        window_start  = now;
+      }
+    return false;
+  }
+
+  // Runs up to 200,000 more contacts with the event record on and names
+  // what they are: the surfaces' shares, the busiest shot, where it is.
+  void Simulation::diagnose_stall(double rate_per_ms, std::uint64_t window, double window_time, double limit)
+  {
+    const bool was_recording = record_events;
+    const std::size_t first  = events_recorded.size();
+    record_events            = true;
+    const double t_start     = now;
+    for (std::uint64_t k = 0; k < 200000 && events_recorded.size() - first < 200000; ++k)
+      if (!step(limit))
+        break;
+    std::array<std::uint64_t, n_surfaces> per_surface{};
+    std::vector<std::uint32_t> per_shot(particles.size(), 0);
+    std::vector<double> speeds;
+    for (std::size_t k = first; k < events_recorded.size(); ++k)
+      {
+        const EventRecord &e = events_recorded[k];
+        ++per_surface[e.surface];
+        ++per_shot[e.shot];
+        if (e.partner >= 0)
+          ++per_shot[static_cast<std::size_t>(e.partner)];
+        speeds.push_back(std::abs(e.normal_velocity_before));
+      }
+    const std::size_t contacts = events_recorded.size() - first;
+    std::ostringstream m;
+    m << std::setprecision(3) << "stall: " << window << " events in " << window_time
+      << " s of simulated time before t = " << t_start << " s (" << rate_per_ms << " events per simulated ms, "
+      << rate_per_ms / particles.size() << " per shot; limit " << prm.stall_events_per_ms_per_shot
+      << " per shot)";
+    if (contacts > 0)
+      {
+        const auto busiest = static_cast<std::size_t>(
+          std::max_element(per_shot.begin(), per_shot.end()) - per_shot.begin());
+        std::nth_element(speeds.begin(), speeds.begin() + speeds.size() / 2, speeds.end());
+        const char *names[n_surfaces] = {"shot-shot", "side wall", "sample", "sonotrode"};
+        m << "; the next " << contacts << " contacts (" << now - t_start << " s):";
+        for (int k = 0; k < n_surfaces; ++k)
+          if (per_surface[k] > 0)
+            m << " " << 100.0 * per_surface[k] / contacts << " % " << names[k] << ",";
+        const Eigen::Vector3d r = position(busiest);
+        m << " busiest shot " << busiest << " (in " << 100.0 * per_shot[busiest] / contacts
+          << " % of them, at z = " << r[2] << " m, " << (r[2] - radius) / diameter
+          << " D above the sonotrode's rest position), median normal speed " << speeds[speeds.size() / 2]
+          << " m/s";
+        m << (speeds[speeds.size() / 2] < 1e-6 * (1 + prm.elastic_below * 1e6)
+                ? ": inelastic collapse (relative speeds shrinking to zero; 'Elastic below' regularises it)"
+                : ": contacts repeating at one instant (a shot wedged between the sonotrode or a wall and "
+                  "other shot; docs/theory_chamber.md)");
+      }
+    if (!was_recording)
+      events_recorded.resize(first);
+    record_events = was_recording;
+    stop          = StopReason::stall;
+    stop_text     = m.str();
+    observed      = now;
   }
 
   void Simulation::execute(const Event &e)
@@ -1332,6 +1455,8 @@ namespace usp::dynamics
         for (std::uint32_t m = 0; m < members; ++m)
           add_neighbour(i, lists.at(pos++));
       }
+    window_events = count.events();
+    window_start  = now;
   }
 
   bool Simulation::calendar_consistent() const

@@ -65,11 +65,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry> // cross products (rough spheres)
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "dynamics/aligned_allocator.h"
@@ -143,6 +145,17 @@ namespace usp::dynamics
     double pair_virial = 0; // sum over shot-shot contacts of r_ab . (momentum given to b), J s (pressure)
   };
 
+  /// Why run_until ended before its target time (none: it reached it).
+  enum class StopReason
+  {
+    none,
+    wall_time, // ChamberParameters::wall_time_budget spent
+    events,    // ChamberParameters::event_budget spent
+    stall      // the stall guard: events without simulated-time advance
+  };
+  /// "none", "wall time", "event budget", "stall" (the summary's words).
+  const char *stop_reason_name(StopReason r);
+
   class Simulation
   {
   public:
@@ -153,13 +166,31 @@ namespace usp::dynamics
     void set_state(const std::vector<Eigen::Vector3d> &positions,
                    const std::vector<Eigen::Vector3d> &velocities);
 
-    /// Processes events up to time t (inclusive); then time() == t.
+    /// Processes events up to time t (inclusive); then time() == t, unless
+    /// a budget or the stall guard stopped the run (stopped(): time() is
+    /// then the last event's; every later run_until returns at once).
     /// `progress(time)` is called about every `progress_events` events.
     void run_until(double t,
                    const std::function<void(double)> &progress = {},
                    std::uint64_t progress_events               = 200000);
     /// Processes the next event if it is not later than `limit`; false otherwise.
     bool step(double limit);
+
+    /// The run ended early (budget or stall); why, and a one-line message
+    /// with the figures (the stall: events per simulated ms, the busiest
+    /// shot and surface).
+    bool stopped() const
+    {
+      return stop != StopReason::none;
+    }
+    StopReason stop_reason() const
+    {
+      return stop;
+    }
+    const std::string &stop_message() const
+    {
+      return stop_text;
+    }
 
     /// The time the state is observed at: the last event, or the end of run_until.
     double time() const
@@ -340,6 +371,15 @@ namespace usp::dynamics
     bool record_events  = false;
     std::vector<EventRecord> events_recorded;
     std::vector<SampleImpact> sample_impacts;
+
+    // Budgets and the stall guard (run_until).
+    bool over_budget(double limit); // limit: run_until's target time
+    void diagnose_stall(double rate_per_ms, std::uint64_t window, double window_time, double limit);
+    StopReason stop = StopReason::none;
+    std::string stop_text;
+    std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+    std::uint64_t window_events = 0; // events at the start of the stall window
+    double window_start         = 0; // simulated time then
   };
 
   /// Uniform double in [0, 1) from 53 random bits: the same on every

@@ -19,3 +19,11 @@ if(TARGET usp)
       ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm ${CMAKE_CURRENT_SOURCE_DIR}/check_event_record.py)
   set_tests_properties(regression.chamber_event_record PROPERTIES LABELS regression TIMEOUT 300)
 endif()
+
+if(TARGET usp)
+  # Budgets and the stall guard through `usp chamber` (check_budget.py).
+  add_test(NAME regression.chamber_budget
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_budget.py $<TARGET_FILE:usp>
+      ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm ${CMAKE_CURRENT_BINARY_DIR}/regression)
+  set_tests_properties(regression.chamber_budget PROPERTIES LABELS regression TIMEOUT 300)
+endif()

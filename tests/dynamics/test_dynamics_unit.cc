@@ -345,3 +345,65 @@ TEST(RoughSpheres, ObliqueImpactStickingAndSliding)
       EXPECT_NEAR(sim.energy_ledger_residual(), 0.0, 1e-18);
     }
 }
+
+// Budgets (ChamberParameters::event_budget, wall_time_budget): the run ends
+// at the budget, says why, stays consistent and later calls return at once;
+// the event budget stops at the same event as a plain run of that length.
+TEST(Budget, EventAndWallTimeBudgetsStopTheRun)
+{
+  ChamberParameters p;
+  p.end_time     = 5;
+  p.warm_up_time = 0;
+  p.event_budget = 20000;
+  Simulation sim(p);
+  sim.run_until(p.end_time);
+  ASSERT_TRUE(sim.stopped());
+  EXPECT_EQ(sim.stop_reason(), StopReason::events);
+  EXPECT_EQ(sim.counts().events(), p.event_budget);
+  EXPECT_LT(sim.time(), p.end_time);
+  EXPECT_NE(sim.stop_message().find("event budget"), std::string::npos);
+  const double t_stop = sim.time();
+  sim.run_until(p.end_time); // sticky: nothing more
+  EXPECT_EQ(sim.time(), t_stop);
+  EXPECT_EQ(sim.counts().events(), p.event_budget);
+  EXPECT_TRUE(sim.calendar_consistent());
+  EXPECT_FALSE(sim.outside_box(1e-9));
+  for (const SampleImpact &hit : sim.impacts())
+    EXPECT_LE(hit.time, t_stop);
+
+  ChamberParameters q = p;
+  q.event_budget      = 0;
+  Simulation plain(q);
+  plain.run_until(t_stop);
+  EXPECT_EQ(plain.impacts().size(), sim.impacts().size());
+  EXPECT_FALSE(plain.stopped());
+
+  ChamberParameters w  = q;
+  w.wall_time_budget   = 1e-9; // spent at the first check (4096 events)
+  Simulation timed(w);
+  timed.run_until(w.end_time);
+  EXPECT_EQ(timed.stop_reason(), StopReason::wall_time);
+  EXPECT_LT(timed.time(), 1.0);
+  EXPECT_NE(timed.stop_message().find("wall-time budget"), std::string::npos);
+}
+
+// Inelastic collapse (no regularisation, C0 = 0.01 on every surface): the
+// stall guard stops the run within seconds with the figure, the busiest shot
+// and surface, instead of processing events without time advance forever.
+TEST(Budget, InelasticCollapseIsDetected)
+{
+  ChamberParameters p;
+  p.shot_count    = 20;
+  p.end_time      = 30;
+  p.warm_up_time  = 0;
+  p.elastic_below = 0;
+  for (auto &law : p.restitution)
+    law = RestitutionLaw(0.01, 1.0);
+  Simulation sim(p);
+  sim.run_until(p.end_time);
+  ASSERT_TRUE(sim.stopped()) << "t = " << sim.time() << ", events " << sim.counts().events();
+  EXPECT_EQ(sim.stop_reason(), StopReason::stall);
+  EXPECT_NE(sim.stop_message().find("events per simulated ms"), std::string::npos);
+  EXPECT_NE(sim.stop_message().find("busiest shot"), std::string::npos);
+  EXPECT_TRUE(sim.event_record().empty()); // the diagnosis leaves no record behind
+}
