@@ -99,7 +99,10 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
       return 0;
     }
 
-    int run_subcommand(const Subcommand &sub, const Options &o, const std::string &command_line)
+    int run_subcommand(const Subcommand &sub,
+                       const Options &o,
+                       const std::string &command_line,
+                       const RestartCheck &restart_check)
     {
       if (o.help)
         {
@@ -140,6 +143,9 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
         {
           throw InputError(source + ": " + e.what());
         }
+      // A refused restart leaves DIR as it was (nothing below has run yet).
+      if (!o.restart_dir.empty() && restart_check)
+        restart_check(prm, o.restart_dir);
       if (o.validate)
         {
           std::cout << source << ": valid" << std::endl;
@@ -203,7 +209,10 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
     return s.str();
   }
 
-  int run_command_line(int argc, char **argv, const std::vector<Subcommand> &subcommands)
+  int run_command_line(int argc,
+                       char **argv,
+                       const std::vector<Subcommand> &subcommands,
+                       const std::map<std::string, RestartCheck> &restart_checks)
   {
     const std::string command_line = quote_arguments(argc, argv);
     std::vector<std::string> args(argv + 1, argv + argc);
@@ -279,7 +288,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
             else
               throw InputError("more than one parameter file given ('" + o.input_file + "', '" + a + "')");
           }
-        return run_subcommand(*sub, o, command_line);
+        const auto check = restart_checks.find(sub->name);
+        return run_subcommand(*sub, o, command_line, check == restart_checks.end() ? RestartCheck() : check->second);
       }
     catch (const InputError &e)
       {

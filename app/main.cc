@@ -20,5 +20,6 @@ int main(int argc, char **argv)
                                      usp::impact_fe::three_d::impact_3d_subcommand(),
                                      usp::impact_fe::patch::patch_subcommand(),
                                      usp::coupling::pipeline_subcommand(),
-                                     usp::measure::measure_subcommand()});
+                                     usp::measure::measure_subcommand()},
+                                    {{"chamber", usp::coupling::chamber_restart_check}});
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -14,6 +15,7 @@
 #include "common/hdf5_file.h"
 #include "common/json.h"
 #include "common/run_folder.h"
+#include "usp/version.h"
 
 #ifndef USP_SOURCE_DIR
 #define USP_SOURCE_DIR "."
@@ -447,6 +449,120 @@ namespace usp::coupling
     h5.write("coverage/rate", std::vector<double>{st.coverage_rate}, "1", "covered share of the sample area");
   }
 
+  std::string chamber_fingerprint(const dynamics::ChamberParameters &p)
+  {
+    std::ostringstream s;
+    s << std::setprecision(17);
+    auto line = [&](const std::string &name, const auto &value) { s << name << " = " << value << "\n"; };
+    line("usp version", USP_VERSION);
+    line("Random seed", p.seed);
+    line("Chamber/Length", p.length);
+    line("Chamber/Width", p.width);
+    line("Chamber/Height", p.height);
+    const char *axes[3] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k)
+      line(std::string("Chamber/Boundary ") + axes[k],
+           p.boundary[k] == dynamics::Boundary::periodic ? "periodic" : "wall");
+    line("Chamber/Gravity", p.gravity);
+    line("Shot/Number of shot", p.shot_count);
+    line("Shot/Diameter", p.shot_diameter);
+    line("Shot/Density", p.shot_density);
+    line("Sonotrode/Amplitude", p.amplitude);
+    line("Sonotrode/Frequency", p.frequency);
+    line("Sonotrode/Phase", p.phase);
+    line("Sonotrode/Sonotrode model",
+         p.sonotrode_model == dynamics::SonotrodeModel::exact ? "exact" : "fixed plane");
+    for (int k = 0; k < dynamics::n_surfaces; ++k)
+      {
+        const auto &law = p.restitution[k];
+        line(std::string("Restitution/C0 ") + surface_name[k], law.c0());
+        line(std::string("Restitution/V0 ") + surface_name[k], law.v0());
+        if (law.is_table())
+          for (std::size_t i = 0; i < law.table_speeds().size(); ++i)
+            line(std::string("Restitution/Top table point ") + std::to_string(i + 1),
+                 fmt(law.table_speeds()[i]) + " m/s: " + fmt(law.table_values()[i]));
+      }
+    line("Restitution/Tangential restitution", p.tangential_restitution);
+    line("Restitution/Elastic below", p.elastic_below);
+    line("Restitution/Tangential model",
+         p.tangential_model == dynamics::TangentialModel::rough ? "rough" : "constant");
+    line("Restitution/Friction coefficient", p.friction_coefficient);
+    line("Restitution/Rough tangential restitution", p.rough_tangential_restitution);
+    line("Run/Warm-up time", p.warm_up_time);
+    line("Run/Initial speed", p.initial_speed);
+    line("Run/Initial height", p.initial_height);
+    line("Run/Cell size", p.cell_size);
+    return s.str();
+  }
+
+  namespace
+  {
+    std::map<std::string, std::string> fingerprint_entries(const std::string &text)
+    {
+      std::map<std::string, std::string> out;
+      std::istringstream in(text);
+      for (std::string l; std::getline(in, l);)
+        {
+          const auto eq = l.find(" = ");
+          if (eq != std::string::npos)
+            out[l.substr(0, eq)] = l.substr(eq + 3);
+        }
+      return out;
+    }
+  } // namespace
+
+  double check_chamber_restart(const dynamics::ChamberParameters &p, const std::string &dir)
+  {
+    const std::string where = "--restart " + dir;
+    if (!std::filesystem::is_directory(dir))
+      throw InputError(where + ": no such run folder (a restart continues an existing run; -o DIR starts a new one)");
+    const std::string path = dir + "/checkpoint.bin";
+    if (!file_exists(path))
+      throw InputError(where +
+                       ": no checkpoint.bin there (not a `usp chamber` run folder, or the run wrote none: see "
+                       "'Output/Checkpoint interval')");
+    std::string stored;
+    try
+      {
+        std::istringstream in(read_file(path));
+        stored = dynamics::Simulation::checkpoint_provenance(in);
+      }
+    catch (const std::runtime_error &e)
+      {
+        throw InputError(where + ": " + e.what() + "; nothing was changed in " + dir);
+      }
+    const auto old_entries = fingerprint_entries(stored);
+    const auto new_entries = fingerprint_entries(chamber_fingerprint(p));
+    std::string differ;
+    for (const auto &[name, value] : new_entries)
+      {
+        const auto it = old_entries.find(name);
+        const std::string was = it == old_entries.end() ? "(absent)" : it->second;
+        if (was != value)
+          differ += (differ.empty() ? "" : "; ") + std::string("'") + name + "' = " + value +
+                    " (the checkpoint's run: " + was + ")";
+      }
+    if (!differ.empty())
+      throw InputError(where + ": the checkpoint was made with other parameters, continuing would label its "
+                       "trajectories with the new ones: " + differ +
+                       ". Give the checkpoint's values (its run's parameters.prm), or start a new run with -o; "
+                       "nothing was changed in " + dir);
+    const auto t = old_entries.find("checkpoint time");
+    const double t_checkpoint = t == old_entries.end() ? 0.0 : std::stod(t->second);
+    if (t_checkpoint >= p.end_time)
+      throw InputError(where + ": the checkpoint is at t = " + fmt(t_checkpoint) + " s, at or past 'Run/End time' = " +
+                       fmt(p.end_time) + " s: nothing left to simulate (give a later 'Run/End time'); nothing "
+                       "was changed in " + dir);
+    return t_checkpoint;
+  }
+
+  void chamber_restart_check(dealii::ParameterHandler &prm, const std::string &dir)
+  {
+    dynamics::ChamberParameters p = parse_chamber_parameters(prm);
+    p.seed                        = static_cast<std::uint64_t>(prm.get_integer("Random seed"));
+    check_chamber_restart(p, dir);
+  }
+
   ChamberStageResult run_chamber_stage(const dynamics::ChamberParameters &p, usp::RunContext &ctx)
   {
     dynamics::ChamberParameters prm = p;
@@ -471,11 +587,8 @@ namespace usp::coupling
       }
     if (!ctx.restart_dir.empty())
       {
+        check_chamber_restart(prm, ctx.restart_dir);
         const std::string path = ctx.restart_dir + "/checkpoint.bin";
-        if (!file_exists(path))
-          throw InputError("--restart " + ctx.restart_dir +
-                           ": no checkpoint.bin there (the run wrote none: see "
-                           "'Output/Checkpoint interval')");
         std::istringstream in(read_file(path));
         try
           {
@@ -577,8 +690,9 @@ namespace usp::coupling
       prm.checkpoint_interval > 0 ? sim->time() + prm.checkpoint_interval : 2 * prm.end_time;
     auto write_checkpoint = [&]() {
       // Written atomically: a run killed while writing keeps the previous one.
-      std::ostringstream out;
-      sim->save_checkpoint(out);
+      std::ostringstream out, time;
+      time << std::setprecision(17) << sim->time();
+      sim->save_checkpoint(out, chamber_fingerprint(prm) + "checkpoint time = " + time.str() + "\n");
       write_file_atomic(folder.path("checkpoint.bin"), out.str());
       folder.log_file_only("chamber: checkpoint at t = " + fmt(sim->time()) + " s");
     };
@@ -815,6 +929,7 @@ end
     s.default_output = "chamber-output";
     s.declare        = [](dealii::ParameterHandler &prm) { declare_chamber_parameters(prm); };
     s.check          = [](dealii::ParameterHandler &prm) { parse_chamber_parameters(prm); };
+
     s.run            = [](usp::RunContext &ctx) {
       const dynamics::ChamberParameters p = parse_chamber_parameters(ctx.prm);
       run_chamber_stage(p, ctx);

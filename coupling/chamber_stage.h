@@ -52,6 +52,20 @@ namespace usp::coupling
   /// (p.stall_events_per_ms_per_shot) throws SolverError after writing.
   ChamberStageResult run_chamber_stage(const dynamics::ChamberParameters &p, usp::RunContext &ctx);
 
+  /// Everything that makes the chamber's trajectories, one "name = value"
+  /// line per entry (exact values, the version and the seed included): the
+  /// provenance of a checkpoint, compared on --restart.
+  std::string chamber_fingerprint(const dynamics::ChamberParameters &p);
+  /// Checks that DIR holds a checkpoint (checksum) made with P's fingerprint
+  /// and before P's End time; throws InputError naming every differing
+  /// entry otherwise (nothing is written). Returns the checkpoint's time, s.
+  /// The pipeline can call it for its chamber/ folder.
+  double check_chamber_restart(const dynamics::ChamberParameters &p, const std::string &dir);
+
+  /// check_chamber_restart on the parsed entries of `usp chamber` (the
+  /// command line runs it before anything is written in DIR).
+  void chamber_restart_check(dealii::ParameterHandler &prm, const std::string &dir);
+
   /// Writes one histogram (NAME/lower_edge in UNIT, NAME/percent) of WHAT.
   void write_histogram(usp::H5Writer &h5,
                        const std::string &name,

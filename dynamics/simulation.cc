@@ -1,6 +1,7 @@
 #include "dynamics/simulation.h"
 
 #include <algorithm>
+#include <boost/crc.hpp>
 #include <cmath>
 #include <cstring>
 #include <iomanip>
@@ -1306,7 +1307,15 @@ namespace usp::dynamics
 
   namespace
   {
-    const char checkpoint_magic[8] = {'U', 'S', 'P', 'C', 'H', 'K', '0', '2'};
+    // 03: provenance text and CRC-32 (02: neither).
+    const char checkpoint_magic[8] = {'U', 'S', 'P', 'C', 'H', 'K', '0', '3'};
+
+    std::uint32_t crc32(const std::string &bytes)
+    {
+      boost::crc_32_type crc;
+      crc.process_bytes(bytes.data(), bytes.size());
+      return crc.checksum();
+    }
 
     template <class T>
     void put(std::ostream &out, const T &value)
@@ -1337,11 +1346,44 @@ namespace usp::dynamics
       if (!in.read(reinterpret_cast<char *>(values.data()), static_cast<std::streamsize>(n * sizeof(T))))
         throw std::runtime_error("checkpoint: truncated file");
     }
+
+    // The payload of a checkpoint file after its magic and size, its
+    // CRC-32 checked.
+    std::string checked_payload(std::istream &in)
+    {
+      char magic[8];
+      if (!in.read(magic, sizeof magic) || !std::equal(magic, magic + 8, checkpoint_magic))
+        throw std::runtime_error("checkpoint: not a usp chamber checkpoint (or of another version)");
+      std::uint64_t size = 0;
+      get(in, size);
+      if (size > (std::uint64_t(1) << 40))
+        throw std::runtime_error("checkpoint: corrupt file (size field)");
+      std::string payload;
+      try
+        {
+          payload.resize(size);
+        }
+      catch (const std::exception &)
+        {
+          throw std::runtime_error("checkpoint: corrupt file (size field)");
+        }
+      if (!in.read(payload.data(), static_cast<std::streamsize>(size)))
+        throw std::runtime_error("checkpoint: truncated file");
+      std::uint32_t stored = 0;
+      get(in, stored);
+      if (stored != crc32(payload))
+        throw std::runtime_error("checkpoint: checksum mismatch (CRC-32): the file is corrupt");
+      return payload;
+    }
   } // namespace
 
-  void Simulation::save_checkpoint(std::ostream &out) const
+  // The file: magic, payload size (8 bytes), the payload, its CRC-32 (4
+  // bytes). The payload: the caller's provenance text, then the state.
+  void Simulation::save_checkpoint(std::ostream &file, const std::string &provenance) const
   {
-    out.write(checkpoint_magic, sizeof checkpoint_magic);
+    std::ostringstream out;
+    put(out, static_cast<std::uint64_t>(provenance.size()));
+    out.write(provenance.data(), static_cast<std::streamsize>(provenance.size()));
     put(out, static_cast<std::uint64_t>(particles.size()));
     put(out, diameter);
     put(out, box);
@@ -1377,16 +1419,35 @@ namespace usp::dynamics
           lists.push_back(nb[i * nb_capacity + m]);
       }
     put_vector(out, lists);
-    if (!out)
+    const std::string payload = out.str();
+    file.write(checkpoint_magic, sizeof checkpoint_magic);
+    put(file, static_cast<std::uint64_t>(payload.size()));
+    file.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+    put(file, crc32(payload));
+    if (!out || !file)
       throw std::runtime_error("checkpoint: write failed");
   }
 
-  void Simulation::load_checkpoint(std::istream &in)
+  std::string Simulation::checkpoint_provenance(std::istream &in)
   {
-    char magic[8];
-    if (!in.read(magic, sizeof magic) || !std::equal(magic, magic + 8, checkpoint_magic))
-      throw std::runtime_error("checkpoint: not a usp chamber checkpoint (or of another version)");
+    std::istringstream payload(checked_payload(in));
+    std::uint64_t size = 0;
+    get(payload, size);
+    if (size > payload.str().size())
+      throw std::runtime_error("checkpoint: corrupt file");
+    std::string text(size, '\0');
+    payload.read(text.data(), static_cast<std::streamsize>(size));
+    return text;
+  }
+
+  void Simulation::load_checkpoint(std::istream &file)
+  {
+    std::istringstream in(checked_payload(file));
     std::uint64_t n = 0;
+    get(in, n); // the provenance text: checkpoint_provenance()
+    if (n > in.str().size())
+      throw std::runtime_error("checkpoint: corrupt file");
+    in.seekg(static_cast<std::streamoff>(n), std::ios::cur);
     double d        = 0;
     std::array<double, 3> b{};
     get(in, n);
@@ -1455,8 +1516,53 @@ namespace usp::dynamics
         for (std::uint32_t m = 0; m < members; ++m)
           add_neighbour(i, lists.at(pos++));
       }
+    validate_loaded_state();
     window_events = count.events();
     window_start  = now;
+  }
+
+  // A checkpoint whose checksum matches can still hold a state no run can
+  // reach (written by a faulty build, edited): refused with what is wrong.
+  void Simulation::validate_loaded_state() const
+  {
+    const std::size_t n = particles.size();
+    auto fail           = [](const std::string &what) { throw std::runtime_error("checkpoint: invalid state: " + what); };
+    if (!std::isfinite(now) || !std::isfinite(observed) || now < 0 || observed < now)
+      fail("the time is not finite or negative");
+    std::vector<char> seen(n, 0);
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        if (shot_id[k] >= n || seen[shot_id[k]])
+          fail("shot id " + std::to_string(shot_id[k]) + " out of range or repeated (" + std::to_string(n) +
+               " shot)");
+        seen[shot_id[k]] = 1;
+        const Particle &q = particles[k];
+        if (!q.r.allFinite() || !q.v.allFinite() || !std::isfinite(q.t) || q.t > now ||
+            !centre[k].allFinite() || (!spin.empty() && !spin[k].allFinite()))
+          fail("shot " + std::to_string(shot_id[k]) + ": a position, velocity, time or spin is not finite (or "
+               "later than the state's time)");
+      }
+    const double tol = 1e-3 * diameter;
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        const Eigen::Vector3d r = position_now(static_cast<std::uint32_t>(k));
+        for (int a = 0; a < 3; ++a)
+          if (!periodic[a] &&
+              (r[a] < radius - tol - (a == 2 ? prm.amplitude : 0.0) || r[a] > box[a] - radius + tol))
+            {
+              std::ostringstream m;
+              m << "shot " << shot_id[k] << " at (" << r[0] << ", " << r[1] << ", " << r[2]
+                << ") m is outside the chamber";
+              fail(m.str());
+            }
+      }
+    for (const SampleImpact &hit : sample_impacts)
+      if (hit.shot >= n || !std::isfinite(hit.time) || hit.time > now || !std::isfinite(hit.normal_velocity) ||
+          !hit.velocity_before.allFinite() || !hit.velocity_after.allFinite())
+        fail("a recorded impact has a shot id out of range or a non-finite value");
+    for (const Event &e : queue.entries())
+      if (std::isnan(e.time) || e.time < now - 1e-9 * (1 + now))
+        fail("a pending event time is not a number or before the state's time");
   }
 
   bool Simulation::calendar_consistent() const

@@ -275,11 +275,17 @@ namespace usp::dynamics
     /// moving surface), +inf without a plate.
     double min_plate_gap() const;
     /// Binary checkpoint of the whole state (particles, cells, calendar,
-    /// counters, balances, recorded impacts): a simulation built with the
-    /// same parameters and loaded from it continues exactly as the saved one
-    /// would have. load_checkpoint throws std::runtime_error on a mismatch.
-    void save_checkpoint(std::ostream &out) const;
+    /// counters, balances, recorded impacts) and the caller's PROVENANCE
+    /// text, protected by a CRC-32: a simulation built with the same
+    /// parameters and loaded from it continues exactly as the saved one
+    /// would have. load_checkpoint throws std::runtime_error on a mismatch,
+    /// a checksum error or a state that cannot be (ids out of range or
+    /// repeated, a shot outside the chamber, non-finite values).
+    void save_checkpoint(std::ostream &out, const std::string &provenance = "") const;
     void load_checkpoint(std::istream &in);
+    /// The provenance text of a checkpoint (checksum checked) without
+    /// loading it; throws std::runtime_error like load_checkpoint.
+    static std::string checkpoint_provenance(std::istream &in);
 
     /// Every shot that moves has a live event of its own in the calendar
     /// (the invariant the lazy invalidation rests on); O(N + calendar).
@@ -302,6 +308,7 @@ namespace usp::dynamics
     std::vector<Eigen::Vector3d> spin;
 
     void setup_cells();
+    void validate_loaded_state() const; // load_checkpoint's sanity checks
     void build_all_neighbours();
     void rebuild_neighbours(std::uint32_t i);
     void unlink(std::uint32_t i, std::uint32_t j); // i out of j's list

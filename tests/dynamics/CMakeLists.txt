@@ -27,3 +27,21 @@ if(TARGET usp)
       ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm ${CMAKE_CURRENT_BINARY_DIR}/regression)
   set_tests_properties(regression.chamber_budget PROPERTIES LABELS regression TIMEOUT 300)
 endif()
+
+if(TARGET usp)
+  # --restart refuses other seeds, amplitudes, restitution, an End time before
+  # the checkpoint, a missing folder and a corrupted checkpoint, and changes
+  # nothing in the folder then (check_restart_provenance.py).
+  add_test(NAME regression.chamber_restart_provenance
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_restart_provenance.py $<TARGET_FILE:usp>
+      ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm ${CMAKE_CURRENT_BINARY_DIR}/regression)
+  set_tests_properties(regression.chamber_restart_provenance PROPERTIES LABELS regression TIMEOUT 300)
+endif()
+
+# Portable random numbers: no std:: distribution (their draws differ between
+# standard libraries) in dynamics/ or the chamber stage; uniform01 and
+# standard_normal (dynamics/simulation.h) instead.
+add_test(NAME dynamics.no_std_distributions
+  COMMAND bash -c "! grep -nE '_distribution *<|std::shuffle|std::random_shuffle|std::sample *\\(' dynamics/*.h dynamics/*.cc coupling/chamber_stage.h coupling/chamber_stage.cc"
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(dynamics.no_std_distributions PROPERTIES LABELS unit)

@@ -1,6 +1,9 @@
 // Unit tests of the chamber dynamics: the pieces, each against a value
 // computed independently.
 #include <array>
+#include <boost/crc.hpp>
+#include <cstring>
+#include <limits>
 #include <cmath>
 #include <gtest/gtest.h>
 #include <random>
@@ -406,4 +409,88 @@ TEST(Budget, InelasticCollapseIsDetected)
   EXPECT_NE(sim.stop_message().find("events per simulated ms"), std::string::npos);
   EXPECT_NE(sim.stop_message().find("busiest shot"), std::string::npos);
   EXPECT_TRUE(sim.event_record().empty()); // the diagnosis leaves no record behind
+}
+
+// Checkpoint integrity: a flipped byte anywhere fails the CRC-32; a state
+// saved with a valid checksum but impossible contents (a ball outside the
+// chamber, a NaN velocity) is refused by the validation, never run.
+TEST(Checkpoint, CorruptedOrImpossibleStateIsRefused)
+{
+  ChamberParameters p;
+  p.end_time     = 1;
+  p.warm_up_time = 0;
+  Simulation sim(p);
+  sim.run_until(0.3);
+  std::stringstream good;
+  sim.save_checkpoint(good, "provenance text\n");
+  const std::string bytes = good.str();
+  {
+    std::istringstream in(bytes);
+    EXPECT_EQ(Simulation::checkpoint_provenance(in), "provenance text\n");
+    Simulation ok(p);
+    std::istringstream again(bytes);
+    EXPECT_NO_THROW(ok.load_checkpoint(again));
+  }
+  for (std::size_t at : {std::size_t(20), bytes.size() / 3, bytes.size() / 2, bytes.size() - 30})
+    {
+      std::string bad = bytes;
+      for (int k = 0; k < 8; ++k)
+        bad[at + k] = static_cast<char>(bad[at + k] ^ 0x5a);
+      std::istringstream in(bad);
+      Simulation target(p);
+      try
+        {
+          target.load_checkpoint(in);
+          ADD_FAILURE() << "flipped bytes at " << at << " accepted";
+        }
+      catch (const std::runtime_error &e)
+        {
+          EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+        }
+    }
+  // Patch the first stored particle record (r then v, doubles) and
+  // re-seal the file with a valid CRC-32: only the validation can refuse it.
+  // Layout (simulation.cc): magic, payload size, provenance size and text,
+  // N, D, box, now, observed, counts, ledger, 3 doubles, the vector's size.
+  const std::size_t payload_at = 16;
+  const std::size_t particle_at = payload_at + 8 + std::string("provenance text\n").size() + 8 + 8 + 24 + 8 +
+                                  8 + sizeof(EventCounts) + sizeof(SurfaceBalance) + 24 + 8;
+  auto refused = [&](int component, double value) {
+    std::string bad = bytes;
+    std::memcpy(&bad[particle_at + 8 * component], &value, sizeof value);
+    boost::crc_32_type crc;
+    crc.process_bytes(bad.data() + payload_at, bad.size() - payload_at - 4);
+    const std::uint32_t sum = crc.checksum();
+    std::memcpy(&bad[bad.size() - 4], &sum, 4);
+    std::istringstream in(bad);
+    Simulation target(p);
+    try
+      {
+        target.load_checkpoint(in);
+      }
+    catch (const std::runtime_error &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string();
+  };
+  EXPECT_NE(refused(0, p.length + 0.01).find("outside the chamber"), std::string::npos); // x 10 mm beyond L
+  EXPECT_NE(refused(5, std::nan("")).find("not finite"), std::string::npos);              // v_z = NaN
+  EXPECT_NE(refused(2, std::numeric_limits<double>::infinity()).find("not finite"), std::string::npos);
+  double x0 = 0;
+  std::memcpy(&x0, &bytes[particle_at], sizeof x0);
+  EXPECT_EQ(refused(0, x0), ""); // the unpatched value re-sealed: accepted
+}
+
+// Portable draws: the engine's sequence is fixed by the C++ standard (its
+// 10000th output for the default seed), and uniform01 is a fixed function of
+// it, so a seed gives the same chamber on every standard library (the test
+// dynamics.no_std_distributions keeps std:: distributions out).
+TEST(Random, PortableDraws)
+{
+  std::mt19937_64 standard;
+  standard.discard(9999);
+  EXPECT_EQ(standard(), 9981545732273789042ULL);
+  std::mt19937_64 rng(1);
+  EXPECT_EQ(uniform01(rng), 0.13387664401253263);
 }
