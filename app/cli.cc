@@ -26,6 +26,7 @@ namespace usp::app
       std::string seed;
       std::string restart_dir;
       std::string print_format; // non-empty: --print-parameters
+      bool overwrite   = false;
       bool validate    = false;
       bool test_output = false;
       bool quiet       = false;
@@ -40,7 +41,8 @@ namespace usp::app
   --validate               check FILE (entries, ranges, combinations) and exit
   --print-parameters [prm|json]
                            print every entry with its default, range and documentation
-  --restart DIR            continue the run in DIR from its last checkpoint
+  --restart DIR            continue the run in DIR from its last checkpoint (chamber, pipeline, patch)
+  --overwrite              clear the output folder if it holds an earlier run (refused otherwise)
   --test-output            print a short fixed-precision summary (regression tests)
   --quiet                  write the log file only
   -h, --help               this text
@@ -72,6 +74,57 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
         }
       return line;
     }
+
+    std::string version_string()
+    {
+      return std::string(USP_VERSION) + " (" + USP_GIT_REVISION + ", " + USP_BUILD_TYPE + ")";
+    }
+
+    bool same_folder(const std::string &a, const std::string &b)
+    {
+      std::error_code ec;
+      const bool same = std::filesystem::equivalent(a, b, ec);
+      if (!ec)
+        return same;
+      return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
+    }
+
+    // The records a run writes first (and the log's length): kept in
+    // memory so that a refused restart can put them back.
+    class RecordSnapshot
+    {
+    public:
+      explicit RecordSnapshot(const std::string &dir)
+          : dir(dir)
+      {
+        if (dir.empty())
+          return;
+        for (const char *name : {"original.prm", "parameters.prm", "parameters.json"})
+          if (file_exists(dir + "/" + name))
+            files.emplace_back(name, read_file(dir + "/" + name));
+        std::error_code ec;
+        log_size = std::filesystem::file_size(dir + "/log.txt", ec);
+        had_log  = !ec;
+      }
+      void restore() const
+      {
+        if (dir.empty())
+          return;
+        for (const auto &[name, content] : files)
+          write_file_atomic(dir + "/" + name, content);
+        std::error_code ec;
+        if (had_log)
+          std::filesystem::resize_file(dir + "/log.txt", log_size, ec);
+        else
+          std::filesystem::remove(dir + "/log.txt", ec);
+      }
+
+    private:
+      std::string dir;
+      std::vector<std::pair<std::string, std::string>> files;
+      std::uintmax_t log_size = 0;
+      bool had_log            = false;
+    };
 
     int run_report(const std::vector<std::string> &args)
     {
@@ -110,6 +163,11 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
           return 0;
         }
 
+      const bool restart = !o.restart_dir.empty();
+      if (restart && !sub.restartable)
+        throw InputError("--restart " + o.restart_dir + ": usp " + sub.name +
+                         " writes no checkpoints and cannot continue a run (run it anew, with -o DIR)");
+
       dealii::ParameterHandler prm;
       prm.declare_entry("Random seed",
                         "1",
@@ -147,12 +205,37 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
         }
 
       const unsigned rank   = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
-      const std::string dir = !o.output_dir.empty()    ? o.output_dir
-                              : !o.restart_dir.empty() ? o.restart_dir
-                                                       : sub.default_output;
+      const std::string dir = !o.output_dir.empty() ? o.output_dir
+                              : restart             ? o.restart_dir
+                                                    : sub.default_output;
+      // The folders are checked before anything is written (a refused run
+      // leaves every file as it was): the restart folder holds a run of
+      // this subcommand; a new output folder is new, empty, or (with
+      // --overwrite) an earlier usp run folder, cleared.
+      const bool in_place = restart && same_folder(dir, o.restart_dir);
+      if (in_place && o.overwrite)
+        throw InputError("--overwrite with --restart " + o.restart_dir +
+                         " into the same folder: a restart continues the run there, --overwrite would clear "
+                         "it (give one of them, or -o NEW_DIR to continue into another folder)");
+      if (restart)
+        check_restart_folder(o.restart_dir, sub.name);
+      const bool clear = !in_place && check_new_output_folder(dir, o.overwrite);
+      if (restart && sub.check_restart)
+        sub.check_restart(prm, o.restart_dir);
+      // Every rank has checked before rank 0 changes anything.
+      MPI_Barrier(MPI_COMM_WORLD);
+      if (clear && rank == 0)
+        clear_run_folder(dir);
+      MPI_Barrier(MPI_COMM_WORLD);
+      // An in-place restart refused by the subcommand itself (after the
+      // records are written) puts the records and the log back as they were.
+      const RecordSnapshot snapshot(in_place && rank == 0 ? dir : "");
+
       // Only rank 0 writes the records of the run; other ranks log to
       // their own file in the same folder.
       RunFolder folder(dir, o.quiet || o.test_output || rank != 0);
+      if (rank == 0 && !in_place)
+        write_run_record(dir, {sub.name, version_string(), iso_date_utc(), command_line});
       std::string original = text;
       if (!o.sets.empty() || !o.seed.empty())
         {
@@ -172,8 +255,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
 
       RunContext ctx{folder, prm};
       ctx.seed = static_cast<std::uint64_t>(prm.get_integer("Random seed"));
-      ctx.provenance.version =
-        std::string(USP_VERSION) + " (" + USP_GIT_REVISION + ", " + USP_BUILD_TYPE + ")";
+      ctx.provenance.version      = version_string();
       ctx.provenance.command_line = command_line;
       ctx.provenance.date         = iso_date_utc();
       ctx.provenance.parameters   = json;
@@ -185,7 +267,16 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
       folder.log_file_only("# usp " + ctx.provenance.version + ", " + ctx.provenance.date + ", seed " +
                            std::to_string(ctx.seed));
       folder.log("usp " + sub.name + ": " + source + " -> " + dir + "/");
-      const int rc = sub.run(ctx);
+      int rc = 0;
+      try
+        {
+          rc = sub.run(ctx);
+        }
+      catch (const InputError &)
+        {
+          snapshot.restore();
+          throw;
+        }
       folder.log("usp " + sub.name + ": done in " + std::to_string(folder.elapsed_seconds()) +
                  " s, results in " + dir + "/");
       return rc;
@@ -260,6 +351,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
               }
             else if (a == "--restart")
               o.restart_dir = value("a run folder");
+            else if (a == "--overwrite")
+              o.overwrite = true;
             else if (a == "--validate")
               o.validate = true;
             else if (a == "--test-output")

@@ -82,5 +82,13 @@ namespace usp
     std::function<void(dealii::ParameterHandler &)> check;
     /// Runs; returns the exit code.
     std::function<int(RunContext &)> run;
+    /// The subcommand can continue a run (`--restart DIR`); without it the
+    /// framework refuses --restart before anything is read or written.
+    bool restartable = false;
+    /// Optional: checks, before anything is written, that the parsed
+    /// parameters may continue the run in RESTART_DIR (throws InputError
+    /// naming what differs). The framework has already checked that the
+    /// folder exists and holds a run of this subcommand (run.json).
+    std::function<void(const dealii::ParameterHandler &, const std::string &restart_dir)> check_restart;
   };
 } // namespace usp

@@ -9,6 +9,7 @@
 
 #include "common/errors.h"
 #include "common/hdf5_file.h"
+#include "common/json.h"
 #include "usp/version.h"
 
 namespace usp
@@ -47,6 +48,90 @@ namespace usp
   {
     std::error_code ec;
     return fs::exists(path, ec);
+  }
+
+  std::string recorded_subcommand(const std::string &dir)
+  {
+    const std::string path = dir + "/run.json";
+    if (!fs::is_regular_file(path))
+      return "";
+    const std::string text = read_file(path);
+    const std::string key  = "\"subcommand\": \"";
+    const auto p           = text.find(key);
+    if (p == std::string::npos)
+      return "";
+    const auto e = text.find('"', p + key.size());
+    return e == std::string::npos ? "" : text.substr(p + key.size(), e - p - key.size());
+  }
+
+  bool is_run_folder(const std::string &dir)
+  {
+    std::error_code ec;
+    return fs::is_regular_file(dir + "/run.json", ec) ||
+           (fs::is_regular_file(dir + "/original.prm", ec) && fs::is_regular_file(dir + "/parameters.prm", ec));
+  }
+
+  bool check_new_output_folder(const std::string &dir, bool overwrite)
+  {
+    std::error_code ec;
+    if (!fs::exists(dir, ec))
+      return false;
+    if (!fs::is_directory(dir, ec))
+      throw InputError("output folder '" + dir + "': it is a file, not a folder (give another -o)");
+    if (fs::is_empty(dir, ec))
+      return false;
+    if (!is_run_folder(dir))
+      throw InputError("output folder '" + dir +
+                       "' is not empty and holds no usp run (no run.json): usp clears only its own run "
+                       "folders, even with --overwrite; give a new or empty folder with -o");
+    if (!overwrite)
+      {
+        const std::string sub = recorded_subcommand(dir);
+        throw InputError("output folder '" + dir + "' holds another run" +
+                         (sub.empty() ? std::string() : " (of usp " + sub + ")") +
+                         ": give --overwrite to clear it and run anew, --restart " + dir +
+                         " to continue it, or another folder with -o");
+      }
+    return true;
+  }
+
+  void clear_run_folder(const std::string &dir)
+  {
+    for (const auto &entry : fs::directory_iterator(dir))
+      {
+        std::error_code ec;
+        fs::remove_all(entry.path(), ec);
+        if (ec)
+          throw InputError("--overwrite: cannot remove '" + entry.path().string() + "': " + ec.message());
+      }
+  }
+
+  void check_restart_folder(const std::string &dir, const std::string &subcommand)
+  {
+    std::error_code ec;
+    if (!fs::exists(dir, ec))
+      throw InputError("--restart " + dir + ": no such folder (nothing to continue; run without --restart)");
+    if (!fs::is_directory(dir, ec))
+      throw InputError("--restart " + dir + ": not a folder (give the run folder of an earlier usp " +
+                       subcommand + ")");
+    const std::string sub = recorded_subcommand(dir);
+    if (sub.empty())
+      throw InputError("--restart " + dir + ": not a usp run folder (no run.json, which usp writes first " +
+                       "in every run folder): give the folder of an earlier usp " + subcommand + " run");
+    if (sub != subcommand)
+      throw InputError("--restart " + dir + ": the folder holds a run of usp " + sub + ", not of usp " +
+                       subcommand + " (restart it with usp " + sub + ", or give a usp " + subcommand +
+                       " folder)");
+  }
+
+  void write_run_record(const std::string &dir, const RunRecord &r)
+  {
+    JsonObject j;
+    j.add("subcommand", r.subcommand)
+      .add("usp_version", r.version)
+      .add("created", r.created)
+      .add("command_line", r.command_line);
+    write_file_atomic(dir + "/run.json", j.str());
   }
 
   RunFolder::RunFolder(const std::string &dir, bool quiet)

@@ -49,6 +49,39 @@ namespace usp
     std::chrono::steady_clock::time_point start;
   };
 
+  /// The record a run folder keeps of the run that made it: DIR/run.json,
+  /// written before anything else, {"subcommand", "usp_version", "created",
+  /// "command_line"}. It is what makes a folder "a usp run folder".
+  struct RunRecord
+  {
+    std::string subcommand; // "chamber", "pipeline", ...
+    std::string version;    // usp version and git revision
+    std::string created;    // ISO 8601, UTC
+    std::string command_line;
+  };
+  /// The subcommand recorded in DIR/run.json; empty if there is none.
+  std::string recorded_subcommand(const std::string &dir);
+  /// DIR holds a run of usp: run.json, or (folders of usp before run.json)
+  /// both original.prm and parameters.prm.
+  bool is_run_folder(const std::string &dir);
+
+  /// Checks, before anything is written, the output folder DIR of a new
+  /// run of SUBCOMMAND (see docs/user_guide.md, "Run folders"):
+  /// - missing or empty: fine (created later by RunFolder);
+  /// - a usp run folder: InputError naming DIR and --overwrite, unless
+  ///   OVERWRITE (then clear_run_folder() empties it);
+  /// - anything else non-empty (or a file): InputError, whatever OVERWRITE
+  ///   says: usp never clears a folder it did not make.
+  /// Returns true if DIR must be cleared (OVERWRITE and a run folder).
+  bool check_new_output_folder(const std::string &dir, bool overwrite);
+  /// Removes everything inside DIR (only call after check_new_output_folder).
+  void clear_run_folder(const std::string &dir);
+  /// Checks `--restart DIR` for SUBCOMMAND: DIR exists and is a folder, and
+  /// its run.json names SUBCOMMAND. Throws InputError otherwise.
+  void check_restart_folder(const std::string &dir, const std::string &subcommand);
+  /// Writes DIR/run.json.
+  void write_run_record(const std::string &dir, const RunRecord &record);
+
   /// Writes PATH atomically (PATH.part + rename). Throws on failure.
   void write_file_atomic(const std::string &path, const std::string &content);
   /// Reads a whole file; throws InputError naming it if it cannot be read.

@@ -747,6 +747,7 @@ end
       "impact, histograms, coverage map, balances), summary.json and PNG plots.";
     s.default_scene  = default_scene;
     s.default_output = "chamber-output";
+    s.restartable    = true;
     s.declare        = [](dealii::ParameterHandler &prm) { declare_chamber_parameters(prm); };
     s.check          = [](dealii::ParameterHandler &prm) { parse_chamber_parameters(prm); };
     s.run            = [](usp::RunContext &ctx) {

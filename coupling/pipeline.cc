@@ -1706,6 +1706,7 @@ end
     s.declare        = declare;
     s.check          = [](dealii::ParameterHandler &prm) { parse(prm); };
     s.run            = run_pipeline;
+    s.restartable    = true;
     return s;
   }
 } // namespace usp::coupling

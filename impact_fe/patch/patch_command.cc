@@ -981,6 +981,7 @@ end
     s.declare        = [](dealii::ParameterHandler &prm) { declare_patch_parameters(prm); };
     s.check          = [](dealii::ParameterHandler &prm) { parse_patch_parameters(prm); };
     s.run            = run;
+    s.restartable    = true;
     return s;
   }
 } // namespace usp::impact_fe::patch

@@ -5,7 +5,7 @@ usp_add_gtest(test_pipeline_math unit SOURCES test_pipeline_math.cc LIBS usp_cou
 set(_dir ${CMAKE_CURRENT_BINARY_DIR}/end_to_end)
 add_test(NAME pipeline.end_to_end
   COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
-    $<TARGET_FILE:usp> pipeline ${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm -o ${_dir} --quiet)
+    $<TARGET_FILE:usp> pipeline ${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm -o ${_dir} --overwrite --quiet)
 set_tests_properties(pipeline.end_to_end PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_SETUP pipeline_run)
 
 add_executable(check_pipeline_average check_pipeline_average.cc)

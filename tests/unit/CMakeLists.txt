@@ -50,4 +50,11 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cli/garbage.h5 "this is not HDF5\n")
 usp_cli_test(pipeline_impacts_missing 2 "Impacts file.*no_such.h5.*does not exist"
   pipeline --set "Pipeline/Impacts file=no_such.h5" --validate)
 usp_cli_test(pipeline_impacts_not_hdf5 2 "garbage.h5.*not an HDF5 file"
-  pipeline --set "Pipeline/Impacts file=garbage.h5" -o garbage-run)
+  pipeline --set "Pipeline/Impacts file=garbage.h5" -o garbage-run --overwrite)
+
+# Run folders: -o onto an earlier run, --overwrite, --restart checks; every
+# refusal leaves the old files unchanged.
+add_test(NAME cli.run_folders
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_folders -P ${CMAKE_CURRENT_SOURCE_DIR}/check_run_folders.cmake)
+set_tests_properties(cli.run_folders PROPERTIES LABELS unit TIMEOUT 300)
