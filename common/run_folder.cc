@@ -5,6 +5,9 @@
 #include <ctime>
 #include <filesystem>
 #include <iomanip>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include "common/errors.h"
@@ -36,12 +39,35 @@ namespace usp
 
   std::string read_file(const std::string &path)
   {
-    std::ifstream in(path, std::ios::binary);
-    if (!in || fs::is_directory(path))
-      throw InputError("cannot read the file '" + path + "' (missing or not readable)");
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
+    // POSIX reads with every error checked: a stream's rdbuf() copy takes a
+    // read error (EIO on /proc/self/mem, a failing disk) for the end of an
+    // empty file.
+    std::error_code ec;
+    if (fs::is_directory(path, ec))
+      throw InputError("cannot read the file '" + path + "': it is a folder");
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+      throw InputError("cannot read the file '" + path + "' (missing or not readable: " +
+                       std::strerror(errno) + ")");
+    std::string content;
+    char buffer[1 << 16];
+    for (;;)
+      {
+        const ssize_t n = ::read(fd, buffer, sizeof buffer);
+        if (n > 0)
+          content.append(buffer, static_cast<std::size_t>(n));
+        else if (n == 0)
+          break;
+        else if (errno != EINTR)
+          {
+            const int error = errno;
+            ::close(fd);
+            throw InputError("cannot read the file '" + path + "': read error after " +
+                             std::to_string(content.size()) + " bytes (" + std::strerror(error) + ")");
+          }
+      }
+    ::close(fd);
+    return content;
   }
 
   bool file_exists(const std::string &path)

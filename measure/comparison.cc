@@ -5,6 +5,7 @@
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include "dynamics/simulation.h" // uniform01: portable random numbers
 #include "dynamics/statistics.h"
@@ -50,7 +51,9 @@ namespace usp::measure
       for (std::size_t i = 0; i < N;)
         {
           std::size_t j = i;
-          for (; j < N && p.value[j] == p.value[i]; ++j)
+          // j advances at least once: a value unequal to itself (NaN,
+          // refused by require_samples) cannot stall the pass.
+          for (; j < N && (j == i || p.value[j] == p.value[i]); ++j)
             (label[j] ? cb : ca) += 1;
           d = std::max(d, std::fabs(ca * fa - cb * fb));
           i = j;
@@ -68,7 +71,7 @@ namespace usp::measure
         {
           std::size_t j = i;
           double f[2]   = {0, 0};
-          for (; j < n_all && p.value[j] == p.value[i]; ++j)
+          for (; j < n_all && (j == i || p.value[j] == p.value[i]); ++j)
             f[label[j]] += 1;
           const double l   = f[0] + f[1];
           const double Baj = Bj + 0.5 * l;
@@ -92,6 +95,11 @@ namespace usp::measure
     {
       if (a.empty() || b.empty())
         throw std::invalid_argument("two-sample comparison: a sample is empty");
+      for (const auto *v : {&a, &b})
+        for (std::size_t i = 0; i < v->size(); ++i)
+          if (!std::isfinite((*v)[i]))
+            throw std::invalid_argument("two-sample comparison: value " + std::to_string(i) + " of sample " +
+                                        (v == &a ? "A" : "B") + " is not finite");
     }
   } // namespace
 

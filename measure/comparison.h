@@ -29,6 +29,10 @@
 #include <cstdint>
 #include <vector>
 
+// Every function taking two samples throws std::invalid_argument if one is
+// empty or holds a value that is not finite (a NaN would break the order the
+// statistics are computed in; `usp measure` refuses such files first, with
+// the row named).
 namespace usp::measure
 {
   double ks_statistic(std::vector<double> a, std::vector<double> b);

@@ -596,6 +596,18 @@ namespace usp::measure
                                "': not an impacts.h5 of usp chamber or usp measure");
           s.normal_velocity = r.read("impacts/normal_velocity");
           s.angle           = r.read("impacts/angle");
+          if (s.angle.size() != s.normal_velocity.size())
+            throw InputError("'" + path + "': impacts/angle has " + std::to_string(s.angle.size()) +
+                             " rows, impacts/normal_velocity " + std::to_string(s.normal_velocity.size()) +
+                             ": a damaged impacts file");
+          for (const auto &[name, values] : {std::make_pair("impacts/normal_velocity", &s.normal_velocity),
+                                             std::make_pair("impacts/angle", &s.angle)})
+            for (std::size_t i = 0; i < values->size(); ++i)
+              if (!std::isfinite((*values)[i]))
+                throw InputError("'" + path + "': " + name + " row " + std::to_string(i) +
+                                 " (counting from 0) is " + fmt((*values)[i]) +
+                                 ", not a finite number: a damaged or hand-edited impacts file (every "
+                                 "row of a usp impacts file is finite)");
         }
       if (s.normal_velocity.size() < 2)
         throw InputError("'" + path + "': " + std::to_string(s.normal_velocity.size()) +

@@ -153,6 +153,26 @@ namespace usp::measure
       if (tr.t.size() < 2)
         throw InputError(where(tr.line.front()) + "track " + std::to_string(tr.id) +
                          " has a single point; a velocity needs at least two");
+    for (const Track &tr : tracks)
+      for (std::size_t k = 1; k < tr.t.size(); ++k)
+        {
+          const double dx = tr.x[k] - tr.x[k - 1], dz = tr.z[k] - tr.z[k - 1];
+          const double dy    = tr.has_y() ? tr.y[k] - tr.y[k - 1] : 0.0;
+          const double speed = std::sqrt(dx * dx + dy * dy + dz * dz) / (tr.t[k] - tr.t[k - 1]);
+          if (speed > options.max_speed)
+            {
+              char buf[64];
+              std::snprintf(buf, sizeof buf, "%.4g", speed);
+              throw InputError(
+                where(tr.line[k]) + "track " + std::to_string(tr.id) + " moves at " + buf +
+                " m/s since line " + std::to_string(tr.line[k - 1]) + ", above " +
+                std::to_string(static_cast<int>(options.max_speed)) +
+                " m/s, faster than any peening shot: are the positions in " +
+                (options.position_scale == 1.0 ? "mm? (entry 'Measure/Tracks/Position unit' = m; set mm)"
+                                               : "another unit? (entry 'Measure/Tracks/Position unit')") +
+                (col_frame >= 0 ? " Or is the frame rate (entry 'Measure/Camera/Frame rate') wrong?" : ""));
+            }
+        }
     return tracks;
   }
 

@@ -57,12 +57,21 @@ namespace usp::measure
   {
     double position_scale = 1.0; // CSV unit -> m (1e-3 for mm)
     double frame_rate     = 0;   // Hz, for a `frame` column (0: a `frame` column is an error)
+    /// Largest plausible speed between two frames of a track, m/s. Shot in
+    /// an ultrasonic chamber moves at a few m/s (the sonotrode's peak speed
+    /// 2 pi Fr A is 6.3 m/s in the study; the largest recorded normal
+    /// velocity is 11.5 m/s) and air-blast shot peening stays below 100 m/s; a file
+    /// in mm read as m gives 1000 times the speed. Above it: InputError
+    /// naming 'Measure/Tracks/Position unit'.
+    double max_speed = 100.0;
   };
 
   /// Parses CSV text: a header naming the columns `track`, `time` (s) or
   /// `frame`, `x`, `z` and optionally `y` (any order, other columns ignored),
   /// then one row per point; '#' starts a comment; blank lines are skipped.
   /// Within a track the times must increase. Every track needs >= 2 points.
+  /// The speed between two successive points of a track must not exceed
+  /// options.max_speed (a unit error, named with the two lines).
   /// Throws InputError "SOURCE line N: ..." on any defect.
   std::vector<Track>
     parse_tracks_csv(const std::string &text, const std::string &source, const CsvOptions &options);

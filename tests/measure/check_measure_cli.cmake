@@ -6,9 +6,10 @@ set(PRM ${SRC}/inputs/measure/test_small.prm)
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 
+set(run_timeout 250)
 function(run_usp expected_exit regex)
   execute_process(COMMAND ${USP} measure ${PRM} ${ARGN} WORKING_DIRECTORY ${OUT}
-    OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc TIMEOUT 250)
+    OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc TIMEOUT ${run_timeout})
   set(all "${out}${err}")
   if(NOT rc STREQUAL "${expected_exit}")
     message(FATAL_ERROR "usp measure ${ARGN}: exit code ${rc}, expected ${expected_exit}\n${all}")
@@ -57,6 +58,31 @@ json_get(compare normal_velocity_ks_D d)
 if(d GREATER 0.003)
   message(FATAL_ERROR "compare of a set with itself: KS D = ${d}")
 endif()
+
+# 3b. A NaN or inf in an impacts file: refused with the row named (it hung
+# in the KS pass, and inf passed as the same distribution), with and
+# without permutations; a hang shows as a timeout (exit code not 2).
+set(run_timeout 60)
+foreach(bad nan inf)
+  configure_file(${OUT}/camera/impacts.h5 ${OUT}/${bad}.h5 COPYONLY)
+  execute_process(COMMAND /usr/bin/python3 -c
+    "import h5py; f = h5py.File('${OUT}/${bad}.h5', 'r+'); f['impacts/normal_velocity'][3] = float('${bad}')"
+    RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "could not write the ${bad} file: ${err}")
+  endif()
+  foreach(perm 0 99)
+    run_usp(2 "${bad}.h5': impacts/normal_velocity row 3 \\(counting from 0\\) is ${bad}, not a finite number"
+      -o compare_${bad}_${perm} --set "Measure/Mode=compare"
+      --set "Measure/Compare/File A=${OUT}/${bad}.h5" --set "Measure/Compare/File B=${OUT}/camera/impacts.h5"
+      --set "Measure/Compare/Permutations=${perm}" --set "Measure/Compare/Bootstrap resamples=20")
+  endforeach()
+endforeach()
+# Positions in mm read as m: 1000 times the speed, refused naming the unit.
+file(WRITE ${OUT}/in_mm.csv "track,time,x,z\n1,0,40,350\n1,0.001,40.5,353\n1,0.002,41,356\n")
+run_usp(2 "in_mm.csv line 3: track 1 moves at 3041 m/s.*Measure/Tracks/Position unit" -o mm
+  --set "Measure/Mode=tracks" --set "Measure/Tracks/Tracks file=in_mm.csv")
+set(run_timeout 250)
 
 # 4. Coverage image: 8 x 4 pixels, 12 dark.
 file(WRITE ${OUT}/sample.pgm "P2\n8 4\n255\n0 0 0 255 255 255 255 255\n0 0 0 255 255 255 255 255\n0 0 0 255 255 255 255 255\n0 0 0 255 255 255 255 255\n")

@@ -235,6 +235,41 @@ TEST(TracksCsv, MalformedInputNamesTheLine)
                      "i.csv line 1: a header but no data");
 }
 
+// A file in mm read as m: 1000 times the speed. 100 m/s is above any
+// peening shot (a few m/s in the chamber): refused, naming the unit entry
+// and the two lines; the same file read in mm passes.
+TEST(TracksCsv, ImplausibleSpeedNamesTheUnitEntry)
+{
+  const std::string mm = "track,time,x,z\n3,0,40,300\n3,0.001,40.5,303\n3,0.002,41,306\n";
+  CsvOptions o;
+  expect_input_error([&] { parse_tracks_csv(mm, "mm.csv", o); },
+                     "mm.csv line 3: track 3 moves at 3041 m/s since line 2, above 100 m/s.*in mm\\? "
+                     "\\(entry 'Measure/Tracks/Position unit' = m");
+  o.position_scale = 1e-3;
+  EXPECT_EQ(parse_tracks_csv(mm, "mm.csv", o).size(), 1u);
+  // A wrong frame rate is the other suspect when frames are given.
+  CsvOptions f;
+  f.frame_rate = 1e6;
+  expect_input_error([&] { parse_tracks_csv("track,frame,x,z\n1,0,0.04,0.3\n1,1,0.04,0.301\n", "f.csv", f); },
+                     "f.csv line 3: .*1000 m/s.*Measure/Camera/Frame rate");
+}
+
+// A NaN or inf in a sample: refused by the library (never a hang in the
+// tie loop of the KS and AD passes, never a p-value from inf).
+TEST(TwoSample, NonFiniteValuesAreRefused)
+{
+  const double nan = std::nan(""), inf = HUGE_VAL;
+  for (double bad : {nan, inf, -inf})
+    {
+      const std::vector<double> a{1, 2, bad, 3}, b{1.5, 2.5, 3.5, 4.5};
+      EXPECT_THROW(two_sample_test(a, b, 0, 1), std::invalid_argument);
+      EXPECT_THROW(two_sample_test(b, a, 99, 1), std::invalid_argument);
+      EXPECT_THROW(ks_statistic(a, b), std::invalid_argument);
+      EXPECT_THROW(ad_statistic(b, a), std::invalid_argument);
+      EXPECT_THROW(compare_maxima(a, b, 10, 1), std::invalid_argument);
+    }
+}
+
 TEST(TwoSample, StatisticsAgainstHandValues)
 {
   // A = {1, 2, 3}, B = {2.5, 4, 5, 6}: F_A - F_B is largest at x = 3: 1 - 1/4.

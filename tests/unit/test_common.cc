@@ -149,3 +149,18 @@ TEST(Parameters, DoubleLists)
   EXPECT_TRUE(parse_double_list("", "V").empty());
   EXPECT_THROW(parse_double_list("1, x", "V"), InputError);
 }
+
+// read_file: a read error is an InputError naming the file, not an empty
+// text; a folder is refused; a real file comes back whole.
+TEST(RunFolder, ReadErrorsAreNotEmptyFiles)
+{
+  EXPECT_THROW(read_file("/proc/self/mem"), InputError); // open succeeds, read gives EIO
+  EXPECT_THROW(read_file("."), InputError);
+  EXPECT_THROW(read_file("no_such_file.prm"), InputError);
+  const std::string path = "test_common_read.txt";
+  std::string text(200000, 'x'); // more than one read() buffer
+  text += "end";
+  write_file_atomic(path, text);
+  EXPECT_EQ(read_file(path), text);
+  std::filesystem::remove(path);
+}
