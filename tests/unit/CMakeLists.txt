@@ -23,6 +23,9 @@ usp_cli_test(version 0 "usp [0-9.]+.*deal.II 9.4.*HDF5 1.10" --version)
 usp_cli_test(unknown_subcommand 2 "unknown subcommand 'chambre'" chambre)
 usp_cli_test(unknown_option 2 "unknown option '--sed'" chamber --sed 3)
 usp_cli_test(missing_file 2 "cannot read the file 'no_such.prm'" chamber no_such.prm)
+# A read error is not an empty file (which would run the default scene).
+usp_cli_test(read_error 2 "cannot read the file '/proc/self/mem': read error after 0 bytes" chamber /proc/self/mem --validate)
+usp_cli_test(read_folder 2 "cannot read the file '.': it is a folder" chamber . --validate)
 usp_cli_test(typo_subsection 2 "typo.prm.*Chamberr" chamber typo.prm --validate)
 usp_cli_test(value_out_of_range 2 "bad_value.prm.*-4.*Random seed.*0...2147483647" chamber bad_value.prm --validate)
 usp_cli_test(unknown_entry 2 "unknown_entry.prm.*Random sed" chamber unknown_entry.prm --validate)
@@ -50,4 +53,11 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cli/garbage.h5 "this is not HDF5\n")
 usp_cli_test(pipeline_impacts_missing 2 "Impacts file.*no_such.h5.*does not exist"
   pipeline --set "Pipeline/Impacts file=no_such.h5" --validate)
 usp_cli_test(pipeline_impacts_not_hdf5 2 "garbage.h5.*not an HDF5 file"
-  pipeline --set "Pipeline/Impacts file=garbage.h5" -o garbage-run)
+  pipeline --set "Pipeline/Impacts file=garbage.h5" -o garbage-run --overwrite)
+
+# Run folders: -o onto an earlier run, --overwrite, --restart checks; every
+# refusal leaves the old files unchanged.
+add_test(NAME cli.run_folders
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_folders -P ${CMAKE_CURRENT_SOURCE_DIR}/check_run_folders.cmake)
+set_tests_properties(cli.run_folders PROPERTIES LABELS unit TIMEOUT 300)
