@@ -98,6 +98,7 @@ add_subdirectory(dynamics)
 add_subdirectory(impact_fe)
 add_subdirectory(coupling)
 add_subdirectory(measure)
+add_subdirectory(calibration)
 add_subdirectory(app)
 
 enable_testing()

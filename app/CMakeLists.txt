@@ -9,6 +9,7 @@ target_link_libraries(usp PRIVATE usp_cli usp_coupling usp_impact_fe)
 target_link_libraries(usp PRIVATE usp_impact_3d)
 target_link_libraries(usp PRIVATE usp_impact_patch)
 target_link_libraries(usp PRIVATE usp_measure)
+target_link_libraries(usp PRIVATE usp_calibration)
 usp_deal_ii_target(usp)
 target_compile_options(usp PRIVATE ${USP_WARNINGS})
 # build/usp: the one executable, where the README says it is.

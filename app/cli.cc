@@ -84,7 +84,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
       for (const auto &[file, script] :
            std::vector<std::pair<std::string, std::string>>{{"impacts.h5", "plot_chamber.py"},
                                                             {"impact.h5", "plot_impact.py"},
-                                                            {"pipeline.h5", "plot_pipeline.py"}})
+                                                            {"pipeline.h5", "plot_pipeline.py"},
+                                                            {"calibration.h5", "plot_calibration.py"}})
         if (file_exists(dir + "/" + file))
           {
             const std::string command =
@@ -95,7 +96,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
             ++drawn;
           }
       if (drawn == 0)
-        throw InputError("usp report: '" + dir + "' holds no impacts.h5, impact.h5 or pipeline.h5");
+        throw InputError("usp report: '" + dir + "' holds no impacts.h5, impact.h5, pipeline.h5 or calibration.h5");
       return 0;
     }
 
@@ -264,6 +265,12 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
               o.validate = true;
             else if (a == "--test-output")
               o.test_output = true;
+            else if (a == "--strict")
+              {
+                if (sub_name != "calibrate")
+                  throw InputError("option --strict is for usp calibrate only");
+                o.sets.push_back("Calibration/Strict=true");
+              }
             else if (a == "--quiet")
               o.quiet = true;
             else if (a == "--print-parameters")

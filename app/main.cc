@@ -3,6 +3,7 @@
 #include <deal.II/base/mpi.h>
 
 #include "app/cli.h"
+#include "calibration/calibrate.h"
 #include "coupling/chamber_stage.h"
 #include "coupling/pipeline.h"
 #include "impact_fe/impact_command.h"
@@ -20,5 +21,6 @@ int main(int argc, char **argv)
                                      usp::impact_fe::three_d::impact_3d_subcommand(),
                                      usp::impact_fe::patch::patch_subcommand(),
                                      usp::coupling::pipeline_subcommand(),
-                                     usp::measure::measure_subcommand()});
+                                     usp::measure::measure_subcommand(),
+                                     usp::calibration::calibrate_subcommand()});
 }
