@@ -56,24 +56,29 @@ namespace usp::calibration
         log->log_file_only(line);
     }
 
-    // Restores the free entries to the scene's values on every exit.
+    // Restores the free entries to the scene's text on every exit.
     struct RestoreEntries
     {
-      dealii::ParameterHandler &prm;
-      const std::vector<FreeParameter> &parameters;
+      RestoreEntries(dealii::ParameterHandler &prm, const std::vector<FreeParameter> &parameters)
+          : prm(prm)
+      {
+        for (const auto &p : parameters)
+          for (const auto &path : p.entries)
+            saved.emplace_back(path, get_entry(prm, path));
+      }
       ~RestoreEntries()
       {
-        std::vector<double> v;
-        for (const auto &p : parameters)
-          v.push_back(p.initial);
-        try
-          {
-            apply_free_parameters(prm, parameters, v);
-          }
-        catch (...)
-          {
-          }
+        for (const auto &[path, value] : saved)
+          try
+            {
+              set_parameter(prm, path + "=" + value);
+            }
+          catch (...)
+            {
+            }
       }
+      dealii::ParameterHandler &prm;
+      std::vector<std::pair<std::string, std::string>> saved;
     };
 
     // ---------------------------------------------------------------------
@@ -334,7 +339,7 @@ namespace usp::calibration
     calibrate(dealii::ParameterHandler &prm, const CalibrationSettings &s, std::uint64_t seed, RunFolder *log)
   {
     const auto start = std::chrono::steady_clock::now();
-    RestoreEntries restore{prm, s.parameters};
+    RestoreEntries restore(prm, s.parameters);
     const std::size_t d = s.parameters.size();
     Calibrator c(prm, s, seed, log);
     CalibrationResult res;

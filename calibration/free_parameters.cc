@@ -133,6 +133,17 @@ namespace usp::calibration
       }
     for (std::size_t i = 0; i < sections.size(); ++i)
       prm.leave_subsection();
+    // deal.II's get() of an undeclared entry may return "" without
+    // throwing: setting the same value tells (set() always checks).
+    if (found)
+      try
+        {
+          set_entry(prm, path, value);
+        }
+      catch (const InputError &e)
+        {
+          found = std::string(e.what()).find("not yet declared") == std::string::npos;
+        }
     if (!found)
       throw InputError("'" + path + "': no such entry");
     return value;

@@ -332,7 +332,15 @@ namespace usp::calibration
         for (unsigned r : use)
           y += replicas[r].summary[k];
         y /= std::max<std::size_t>(1, use.size());
-        double d = (y - values[k]) / t.sigma;
+        // The simulation's own noise: the standard error of the replica
+        // mean, from the spread of all replicas of this parameter set.
+        double m = 0, v = 0;
+        for (const auto &r : replicas)
+          m += r.summary[k] / replicas.size();
+        for (const auto &r : replicas)
+          v += (r.summary[k] - m) * (r.summary[k] - m);
+        const double se2 = replicas.size() > 1 ? v / (replicas.size() - 1) / replicas.size() : 0.0;
+        double d         = (y - values[k]) / std::sqrt(t.sigma * t.sigma + se2);
         if (t.bound == Bound::lower_bound)
           d = std::min(0.0, d);
         if (t.bound == Bound::upper_bound)

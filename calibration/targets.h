@@ -3,9 +3,11 @@
 //
 // A summary target k compares a figure y_k of the simulated sample impacts
 // (mean over the R replicas) with the target value t_k of uncertainty s_k:
-//     two-sided:    J_k = ((y_k - t_k) / s_k)^2,
-//     lower bound:  J_k = (min(0, y_k - t_k) / s_k)^2   ("more than t_k"),
-//     upper bound:  J_k = (max(0, y_k - t_k) / s_k)^2.
+//     two-sided:    J_k = ((y_k - t_k) / S_k)^2,
+//     lower bound:  J_k = (min(0, y_k - t_k) / S_k)^2   ("more than t_k"),
+//     upper bound:  J_k = (max(0, y_k - t_k) / S_k)^2,
+// S_k^2 = s_k^2 + e_k^2, e_k the standard error of the replica mean (the
+// replicas' sample variance / R; 0 for R = 1): the simulation's own noise.
 // An impact-set target compares the n measured values a (a tracks CSV
 // through the estimator of `usp measure`) with the pooled values b of the
 // simulated chamber filmed by the virtual camera with the same settings
