@@ -161,9 +161,26 @@ namespace usp::calibration
 
     /// Minimum of J over the evaluated points: centred on the best point,
     /// then twice on the fit's minimum. Falls back to the best point.
-    QuadraticFit fit_minimum(const std::vector<Eigen::VectorXd> &u, const std::vector<double> &f, double h)
+    QuadraticFit fit_minimum(const std::vector<Eigen::VectorXd> &all_u, const std::vector<double> &all_f, double h)
     {
-      const std::size_t best = std::min_element(f.begin(), f.end()) - f.begin();
+      // Only the points near the bottom of J: J spans decades over the
+      // bounds, and a far point of small weight but huge J would dominate.
+      // Kept: J <= J_min + max(9, J_min), at least the 2 + ncoef lowest.
+      const double f_min = *std::min_element(all_f.begin(), all_f.end());
+      std::vector<std::size_t> order(all_f.size());
+      for (std::size_t j = 0; j < order.size(); ++j)
+        order[j] = j;
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all_f[a] < all_f[b]; });
+      const std::size_t d = all_u.front().size(), keep_min = 3 + d + d * (d + 1) / 2;
+      std::vector<Eigen::VectorXd> u;
+      std::vector<double> f;
+      for (std::size_t j : order)
+        if (u.size() < keep_min || all_f[j] <= f_min + std::max(9.0, f_min))
+          {
+            u.push_back(all_u[j]);
+            f.push_back(all_f[j]);
+          }
+      const std::size_t best = 0;
       QuadraticFit fit;
       Eigen::VectorXd centre = u[best];
       for (int pass = 0; pass < 3; ++pass)

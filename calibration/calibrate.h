@@ -14,8 +14,9 @@
 //      Rowan's subplex; or COBYLA, BOBYQA, Nelder-Mead) from the best scan
 //      point, its step one scan spacing;
 //   3. 2d axial points at +-h around the best one, for the curvature.
-// Best fit: the minimum of a locally weighted quadratic fit of J over every
-// evaluated point, weights exp(-|u - c|^2 / (2 h^2)) about the centre c
+// Best fit: the minimum of a locally weighted quadratic fit of J over the
+// evaluated points near the bottom (J <= J_min + max(9, J_min)), weights
+// exp(-|u - c|^2 / (2 h^2)) about the centre c
 // (the best point, then the fit's minimum, twice): J is noisy at small
 // scales even with common random numbers (chaotic trajectories), and the fit
 // averages that noise over the neighbourhood.
