@@ -22,5 +22,6 @@ int main(int argc, char **argv)
                                      usp::impact_fe::patch::patch_subcommand(),
                                      usp::coupling::pipeline_subcommand(),
                                      usp::measure::measure_subcommand(),
-                                     usp::calibration::calibrate_subcommand()});
+                                     usp::calibration::calibrate_subcommand()},
+                                    {{"chamber", usp::coupling::chamber_restart_check}});
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -14,6 +15,7 @@
 #include "common/hdf5_file.h"
 #include "common/json.h"
 #include "common/run_folder.h"
+#include "usp/version.h"
 
 #ifndef USP_SOURCE_DIR
 #define USP_SOURCE_DIR "."
@@ -189,6 +191,30 @@ namespace usp::coupling
         Double(0, 100),
         "Edge of the cells of the neighbour search, m (0 to 100); 0: automatic (about one ball "
         "per cell, at least one diameter). Changes speed, not results.");
+      prm.declare_entry(
+        "Wall time budget",
+        "0",
+        Double(0, 1e9),
+        "Wall time the run may take, s (0 to 1e9; 0: no limit). When spent the run ends cleanly at "
+        "the last event: impacts.h5, summary.json (budget_exhausted: \"wall time\") and a checkpoint "
+        "are written for the simulated window only; `--restart` with a larger budget continues it.");
+      prm.declare_entry(
+        "Event budget",
+        "0",
+        Integer(0),
+        "Events (collisions and neighbour-shell exits) the run may process since t = 0, those before "
+        "a restart included, unitless (integer >= 0; 0: no limit). When spent the run ends as with "
+        "'Wall time budget' (budget_exhausted: \"event budget\"); the same budget stops at the same "
+        "event on every machine.");
+      prm.declare_entry(
+        "Stall limit",
+        "1e4",
+        Double(0, 1e12),
+        "Guard against inelastic collapse and event storms, events per simulated ms per shot (0 to "
+        "1e12; 0: off): when a window of max(1e6, 2000 N) events advances the simulated time so "
+        "little that the rate exceeds this, the run stops with the figure, the busiest shot and "
+        "surface (summary.json: stalled, stop_message) and exit code 3. The study scenes run at "
+        "about 0.5 (docs/theory_chamber.md).");
     }
     {
       Section s(prm, "Coverage");
@@ -306,6 +332,9 @@ namespace usp::coupling
       p.initial_speed  = prm.get_double("Initial speed");
       p.initial_height = prm.get_double("Initial height");
       p.cell_size      = prm.get_double("Cell size");
+      p.wall_time_budget             = prm.get_double("Wall time budget");
+      p.event_budget                 = static_cast<std::uint64_t>(prm.get_integer("Event budget"));
+      p.stall_events_per_ms_per_shot = prm.get_double("Stall limit");
     }
     {
       Section s(prm, "Coverage");
@@ -420,6 +449,120 @@ namespace usp::coupling
     h5.write("coverage/rate", std::vector<double>{st.coverage_rate}, "1", "covered share of the sample area");
   }
 
+  std::string chamber_fingerprint(const dynamics::ChamberParameters &p)
+  {
+    std::ostringstream s;
+    s << std::setprecision(17);
+    auto line = [&](const std::string &name, const auto &value) { s << name << " = " << value << "\n"; };
+    line("usp version", USP_VERSION);
+    line("Random seed", p.seed);
+    line("Chamber/Length", p.length);
+    line("Chamber/Width", p.width);
+    line("Chamber/Height", p.height);
+    const char *axes[3] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k)
+      line(std::string("Chamber/Boundary ") + axes[k],
+           p.boundary[k] == dynamics::Boundary::periodic ? "periodic" : "wall");
+    line("Chamber/Gravity", p.gravity);
+    line("Shot/Number of shot", p.shot_count);
+    line("Shot/Diameter", p.shot_diameter);
+    line("Shot/Density", p.shot_density);
+    line("Sonotrode/Amplitude", p.amplitude);
+    line("Sonotrode/Frequency", p.frequency);
+    line("Sonotrode/Phase", p.phase);
+    line("Sonotrode/Sonotrode model",
+         p.sonotrode_model == dynamics::SonotrodeModel::exact ? "exact" : "fixed plane");
+    for (int k = 0; k < dynamics::n_surfaces; ++k)
+      {
+        const auto &law = p.restitution[k];
+        line(std::string("Restitution/C0 ") + surface_name[k], law.c0());
+        line(std::string("Restitution/V0 ") + surface_name[k], law.v0());
+        if (law.is_table())
+          for (std::size_t i = 0; i < law.table_speeds().size(); ++i)
+            line(std::string("Restitution/Top table point ") + std::to_string(i + 1),
+                 fmt(law.table_speeds()[i]) + " m/s: " + fmt(law.table_values()[i]));
+      }
+    line("Restitution/Tangential restitution", p.tangential_restitution);
+    line("Restitution/Elastic below", p.elastic_below);
+    line("Restitution/Tangential model",
+         p.tangential_model == dynamics::TangentialModel::rough ? "rough" : "constant");
+    line("Restitution/Friction coefficient", p.friction_coefficient);
+    line("Restitution/Rough tangential restitution", p.rough_tangential_restitution);
+    line("Run/Warm-up time", p.warm_up_time);
+    line("Run/Initial speed", p.initial_speed);
+    line("Run/Initial height", p.initial_height);
+    line("Run/Cell size", p.cell_size);
+    return s.str();
+  }
+
+  namespace
+  {
+    std::map<std::string, std::string> fingerprint_entries(const std::string &text)
+    {
+      std::map<std::string, std::string> out;
+      std::istringstream in(text);
+      for (std::string l; std::getline(in, l);)
+        {
+          const auto eq = l.find(" = ");
+          if (eq != std::string::npos)
+            out[l.substr(0, eq)] = l.substr(eq + 3);
+        }
+      return out;
+    }
+  } // namespace
+
+  double check_chamber_restart(const dynamics::ChamberParameters &p, const std::string &dir)
+  {
+    const std::string where = "--restart " + dir;
+    if (!std::filesystem::is_directory(dir))
+      throw InputError(where + ": no such run folder (a restart continues an existing run; -o DIR starts a new one)");
+    const std::string path = dir + "/checkpoint.bin";
+    if (!file_exists(path))
+      throw InputError(where +
+                       ": no checkpoint.bin there (not a `usp chamber` run folder, or the run wrote none: see "
+                       "'Output/Checkpoint interval')");
+    std::string stored;
+    try
+      {
+        std::istringstream in(read_file(path));
+        stored = dynamics::Simulation::checkpoint_provenance(in);
+      }
+    catch (const std::runtime_error &e)
+      {
+        throw InputError(where + ": " + e.what() + "; nothing was changed in " + dir);
+      }
+    const auto old_entries = fingerprint_entries(stored);
+    const auto new_entries = fingerprint_entries(chamber_fingerprint(p));
+    std::string differ;
+    for (const auto &[name, value] : new_entries)
+      {
+        const auto it = old_entries.find(name);
+        const std::string was = it == old_entries.end() ? "(absent)" : it->second;
+        if (was != value)
+          differ += (differ.empty() ? "" : "; ") + std::string("'") + name + "' = " + value +
+                    " (the checkpoint's run: " + was + ")";
+      }
+    if (!differ.empty())
+      throw InputError(where + ": the checkpoint was made with other parameters, continuing would label its "
+                       "trajectories with the new ones: " + differ +
+                       ". Give the checkpoint's values (its run's parameters.prm), or start a new run with -o; "
+                       "nothing was changed in " + dir);
+    const auto t = old_entries.find("checkpoint time");
+    const double t_checkpoint = t == old_entries.end() ? 0.0 : std::stod(t->second);
+    if (t_checkpoint >= p.end_time)
+      throw InputError(where + ": the checkpoint is at t = " + fmt(t_checkpoint) + " s, at or past 'Run/End time' = " +
+                       fmt(p.end_time) + " s: nothing left to simulate (give a later 'Run/End time'); nothing "
+                       "was changed in " + dir);
+    return t_checkpoint;
+  }
+
+  void chamber_restart_check(dealii::ParameterHandler &prm, const std::string &dir)
+  {
+    dynamics::ChamberParameters p = parse_chamber_parameters(prm);
+    p.seed                        = static_cast<std::uint64_t>(prm.get_integer("Random seed"));
+    check_chamber_restart(p, dir);
+  }
+
   ChamberStageResult run_chamber_stage(const dynamics::ChamberParameters &p, usp::RunContext &ctx)
   {
     dynamics::ChamberParameters prm = p;
@@ -444,11 +587,8 @@ namespace usp::coupling
       }
     if (!ctx.restart_dir.empty())
       {
+        check_chamber_restart(prm, ctx.restart_dir);
         const std::string path = ctx.restart_dir + "/checkpoint.bin";
-        if (!file_exists(path))
-          throw InputError("--restart " + ctx.restart_dir +
-                           ": no checkpoint.bin there (the run wrote none: see "
-                           "'Output/Checkpoint interval')");
         std::istringstream in(read_file(path));
         try
           {
@@ -548,10 +688,20 @@ namespace usp::coupling
     int spin_samples      = 0;
     double next_checkpoint =
       prm.checkpoint_interval > 0 ? sim->time() + prm.checkpoint_interval : 2 * prm.end_time;
-    for (double t = sim->time(); t < prm.end_time;)
+    auto write_checkpoint = [&]() {
+      // Written atomically: a run killed while writing keeps the previous one.
+      std::ostringstream out, time;
+      time << std::setprecision(17) << sim->time();
+      sim->save_checkpoint(out, chamber_fingerprint(prm) + "checkpoint time = " + time.str() + "\n");
+      write_file_atomic(folder.path("checkpoint.bin"), out.str());
+      folder.log_file_only("chamber: checkpoint at t = " + fmt(sim->time()) + " s");
+    };
+    for (double t = sim->time(); t < prm.end_time && !sim->stopped();)
       {
         t = std::min({prm.end_time, t + flush_interval, next_checkpoint});
         sim->run_until(t, [&](double now) { progress.update(now); });
+        if (sim->stopped())
+          t = sim->time();
         progress.update(t);
         drain();
         if (t > prm.warm_up_time)
@@ -560,26 +710,41 @@ namespace usp::coupling
             spin_share_sum += kinetic > 0 ? sim->rotational_energy() / kinetic : 0.0;
             ++spin_samples;
           }
-        if (t >= next_checkpoint && t < prm.end_time)
+        if (t >= next_checkpoint && t < prm.end_time && !sim->stopped())
           {
-            // Written atomically: a run killed while writing keeps the previous one.
-            std::ostringstream out;
-            sim->save_checkpoint(out);
-            write_file_atomic(folder.path("checkpoint.bin"), out.str());
-            folder.log_file_only("chamber: checkpoint at t = " + fmt(t) + " s");
+            write_checkpoint();
             next_checkpoint += prm.checkpoint_interval;
           }
       }
     progress.finish();
+    // A budget ends the run where it is: its figures cover [warm-up, the
+    // last event] only, and a checkpoint there lets `--restart` with a
+    // larger budget go on (not after a stall: that state cannot go on).
+    const auto stop = sim->stop_reason();
+    if (stop != dynamics::StopReason::none)
+      {
+        if (stop != dynamics::StopReason::stall && prm.checkpoint_interval > 0)
+          write_checkpoint();
+        const char *entry = stop == dynamics::StopReason::wall_time ? "Run/Wall time budget"
+                            : stop == dynamics::StopReason::events  ? "Run/Event budget"
+                                                                    : "Run/Stall limit";
+        folder.log("chamber: " + std::string(stop == dynamics::StopReason::stall ? "error" : "warning") +
+                   ": stopped early ('" + entry + "'): " + sim->stop_message() +
+                   "; the figures below cover the simulated " + fmt(sim->time()) + " s of 'Run/End time' = " +
+                   fmt(prm.end_time) + " s only");
+      }
+    const double simulated_end = std::min(prm.end_time, sim->time());
+    dynamics::ChamberParameters window_prm = prm; // the statistics' window: what was simulated
+    window_prm.end_time                    = std::max(prm.warm_up_time, simulated_end);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     result.impacts           = sim->impacts();
-    result.statistics        = dynamics::compute_statistics(result.impacts, prm);
+    result.statistics        = dynamics::compute_statistics(result.impacts, window_prm);
     result.counts            = sim->counts();
     result.balance           = sim->balance();
     result.wall_seconds      = wall;
     result.events_per_second = wall > 0 ? result.counts.events() / wall : 0;
-    const double window      = std::max(0.0, prm.end_time - prm.warm_up_time);
+    const double window      = std::max(0.0, simulated_end - prm.warm_up_time);
     const double weight      = sim->size() * prm.shot_mass() * prm.gravity;
     double impulse = 0, dissipated = 0;
     for (int k = 0; k < dynamics::n_surfaces; ++k)
@@ -626,7 +791,8 @@ namespace usp::coupling
     h5.set_attribute("shot_density_kg_m3", prm.shot_density);
     h5.set_attribute("dynamic_hardness_Pa", prm.sample_dynamic_hardness);
     h5.set_attribute("warm_up_time_s", prm.warm_up_time);
-    h5.set_attribute("end_time_s", prm.end_time);
+    h5.set_attribute("end_time_s", simulated_end);
+    h5.set_attribute("requested_end_time_s", prm.end_time);
     h5.close();
 
     JsonObject j;
@@ -656,7 +822,15 @@ namespace usp::coupling
       .add("energy_ledger_residual_J", result.energy_ledger_residual_J)
       .add("rotational_energy_share", result.rotational_energy_share)
       .add("shot_count", static_cast<std::int64_t>(sim->size()))
-      .add("seed", static_cast<std::int64_t>(prm.seed));
+      .add("seed", static_cast<std::int64_t>(prm.seed))
+      .add("simulated_time_s", simulated_end)
+      .add("end_time_s", prm.end_time)
+      .add("statistics_window_s", window)
+      .add("complete", stop == dynamics::StopReason::none);
+    if (stop == dynamics::StopReason::wall_time || stop == dynamics::StopReason::events)
+      j.add("budget_exhausted", dynamics::stop_reason_name(stop)).add("stop_message", sim->stop_message());
+    if (stop == dynamics::StopReason::stall)
+      j.add("stalled", true).add("stop_message", sim->stop_message());
     folder.write_text("summary.json", j.str() + "\n");
 
     char line[256];
@@ -698,6 +872,12 @@ namespace usp::coupling
       }
     if (make_plots)
       plot(folder);
+    result.stop_reason   = stop;
+    result.stop_message  = sim->stop_message();
+    result.simulated_end = simulated_end;
+    if (stop == dynamics::StopReason::stall)
+      throw SolverError("chamber: " + sim->stop_message() + " (outputs written for t <= " + fmt(simulated_end) +
+                        " s; see 'Run/Stall limit' and 'Restitution/Elastic below')");
     return result;
   }
 
@@ -749,6 +929,7 @@ end
     s.default_output = "chamber-output";
     s.declare        = [](dealii::ParameterHandler &prm) { declare_chamber_parameters(prm); };
     s.check          = [](dealii::ParameterHandler &prm) { parse_chamber_parameters(prm); };
+
     s.run            = [](usp::RunContext &ctx) {
       const dynamics::ChamberParameters p = parse_chamber_parameters(ctx.prm);
       run_chamber_stage(p, ctx);

@@ -1,8 +1,11 @@
 #include "dynamics/simulation.h"
 
 #include <algorithm>
+#include <boost/crc.hpp>
 #include <cmath>
 #include <cstring>
+#include <iomanip>
+#include <limits>
 #include <istream>
 #include <ostream>
 #include <sstream>
@@ -867,15 +870,136 @@ namespace usp::dynamics
       }
   }
 
+  const char *stop_reason_name(StopReason r)
+  {
+    switch (r)
+      {
+        case StopReason::wall_time:
+          return "wall time";
+        case StopReason::events:
+          return "event budget";
+        case StopReason::stall:
+          return "stall";
+        default:
+          return "none";
+      }
+  }
+
   void Simulation::run_until(double t,
                              const std::function<void(double)> &progress,
                              std::uint64_t progress_events)
   {
     std::uint64_t n = 0;
-    while (step(t))
-      if (progress && ++n % progress_events == 0)
-        progress(now);
-    observed = std::max(now, t);
+    while (stop == StopReason::none)
+      {
+        if (prm.event_budget > 0 && count.events() >= prm.event_budget)
+          {
+            stop = StopReason::events;
+            std::ostringstream m;
+            m << "event budget of " << prm.event_budget << " events spent at t = " << now
+              << " s simulated";
+            stop_text = m.str();
+            break;
+          }
+        if (!step(t))
+          break;
+        ++n;
+        if (progress && n % progress_events == 0)
+          progress(now);
+        if (n % 4096 == 0 && over_budget(t))
+          break;
+      }
+    observed = stop == StopReason::none ? std::max(now, t) : now;
+  }
+
+  // The wall-time budget and the stall guard, checked every 4096 events.
+  bool Simulation::over_budget(double limit)
+  {
+    if (prm.wall_time_budget > 0)
+      {
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        if (wall > prm.wall_time_budget)
+          {
+            stop = StopReason::wall_time;
+            std::ostringstream m;
+            m << "wall-time budget of " << prm.wall_time_budget << " s spent (" << wall << " s) at t = " << now
+              << " s simulated";
+            stop_text = m.str();
+            return true;
+          }
+      }
+    const std::uint64_t window = std::max<std::uint64_t>(1000000, 2000 * particles.size());
+    const std::uint64_t done   = count.events() - window_events;
+    if (prm.stall_events_per_ms_per_shot > 0 && done >= window)
+      {
+        const double dt   = now - window_start;
+        const double rate = dt > 0 ? done / (dt * 1e3) : std::numeric_limits<double>::infinity();
+        if (rate > prm.stall_events_per_ms_per_shot * particles.size())
+          {
+            diagnose_stall(rate, done, dt, limit);
+            return true;
+          }
+        window_events = count.events();
+        window_start  = now;
+      }
+    return false;
+  }
+
+  // Runs up to 200,000 more contacts with the event record on and names
+  // what they are: the surfaces' shares, the busiest shot, where it is.
+  void Simulation::diagnose_stall(double rate_per_ms, std::uint64_t window, double window_time, double limit)
+  {
+    const bool was_recording = record_events;
+    const std::size_t first  = events_recorded.size();
+    record_events            = true;
+    const double t_start     = now;
+    for (std::uint64_t k = 0; k < 200000 && events_recorded.size() - first < 200000; ++k)
+      if (!step(limit))
+        break;
+    std::array<std::uint64_t, n_surfaces> per_surface{};
+    std::vector<std::uint32_t> per_shot(particles.size(), 0);
+    std::vector<double> speeds;
+    for (std::size_t k = first; k < events_recorded.size(); ++k)
+      {
+        const EventRecord &e = events_recorded[k];
+        ++per_surface[e.surface];
+        ++per_shot[e.shot];
+        if (e.partner >= 0)
+          ++per_shot[static_cast<std::size_t>(e.partner)];
+        speeds.push_back(std::abs(e.normal_velocity_before));
+      }
+    const std::size_t contacts = events_recorded.size() - first;
+    std::ostringstream m;
+    m << std::setprecision(3) << "stall: " << window << " events in " << window_time
+      << " s of simulated time before t = " << t_start << " s (" << rate_per_ms << " events per simulated ms, "
+      << rate_per_ms / particles.size() << " per shot; limit " << prm.stall_events_per_ms_per_shot
+      << " per shot)";
+    if (contacts > 0)
+      {
+        const auto busiest = static_cast<std::size_t>(
+          std::max_element(per_shot.begin(), per_shot.end()) - per_shot.begin());
+        std::nth_element(speeds.begin(), speeds.begin() + speeds.size() / 2, speeds.end());
+        const char *names[n_surfaces] = {"shot-shot", "side wall", "sample", "sonotrode"};
+        m << "; the next " << contacts << " contacts (" << now - t_start << " s):";
+        for (int k = 0; k < n_surfaces; ++k)
+          if (per_surface[k] > 0)
+            m << " " << 100.0 * per_surface[k] / contacts << " % " << names[k] << ",";
+        const Eigen::Vector3d r = position(busiest);
+        m << " busiest shot " << busiest << " (in " << 100.0 * per_shot[busiest] / contacts
+          << " % of them, at z = " << r[2] << " m, " << (r[2] - radius) / diameter
+          << " D above the sonotrode's rest position), median normal speed " << speeds[speeds.size() / 2]
+          << " m/s";
+        m << (speeds[speeds.size() / 2] < 1e-6 * (1 + prm.elastic_below * 1e6)
+                ? ": inelastic collapse (relative speeds shrinking to zero; 'Elastic below' regularises it)"
+                : ": contacts repeating at one instant (a shot wedged between the sonotrode or a wall and "
+                  "other shot; docs/theory_chamber.md)");
+      }
+    if (!was_recording)
+      events_recorded.resize(first);
+    record_events = was_recording;
+    stop          = StopReason::stall;
+    stop_text     = m.str();
+    observed      = now;
   }
 
   void Simulation::execute(const Event &e)
@@ -1183,7 +1307,15 @@ namespace usp::dynamics
 
   namespace
   {
-    const char checkpoint_magic[8] = {'U', 'S', 'P', 'C', 'H', 'K', '0', '2'};
+    // 03: provenance text and CRC-32 (02: neither).
+    const char checkpoint_magic[8] = {'U', 'S', 'P', 'C', 'H', 'K', '0', '3'};
+
+    std::uint32_t crc32(const std::string &bytes)
+    {
+      boost::crc_32_type crc;
+      crc.process_bytes(bytes.data(), bytes.size());
+      return crc.checksum();
+    }
 
     template <class T>
     void put(std::ostream &out, const T &value)
@@ -1214,11 +1346,44 @@ namespace usp::dynamics
       if (!in.read(reinterpret_cast<char *>(values.data()), static_cast<std::streamsize>(n * sizeof(T))))
         throw std::runtime_error("checkpoint: truncated file");
     }
+
+    // The payload of a checkpoint file after its magic and size, its
+    // CRC-32 checked.
+    std::string checked_payload(std::istream &in)
+    {
+      char magic[8];
+      if (!in.read(magic, sizeof magic) || !std::equal(magic, magic + 8, checkpoint_magic))
+        throw std::runtime_error("checkpoint: not a usp chamber checkpoint (or of another version)");
+      std::uint64_t size = 0;
+      get(in, size);
+      if (size > (std::uint64_t(1) << 40))
+        throw std::runtime_error("checkpoint: corrupt file (size field)");
+      std::string payload;
+      try
+        {
+          payload.resize(size);
+        }
+      catch (const std::exception &)
+        {
+          throw std::runtime_error("checkpoint: corrupt file (size field)");
+        }
+      if (!in.read(payload.data(), static_cast<std::streamsize>(size)))
+        throw std::runtime_error("checkpoint: truncated file");
+      std::uint32_t stored = 0;
+      get(in, stored);
+      if (stored != crc32(payload))
+        throw std::runtime_error("checkpoint: checksum mismatch (CRC-32): the file is corrupt");
+      return payload;
+    }
   } // namespace
 
-  void Simulation::save_checkpoint(std::ostream &out) const
+  // The file: magic, payload size (8 bytes), the payload, its CRC-32 (4
+  // bytes). The payload: the caller's provenance text, then the state.
+  void Simulation::save_checkpoint(std::ostream &file, const std::string &provenance) const
   {
-    out.write(checkpoint_magic, sizeof checkpoint_magic);
+    std::ostringstream out;
+    put(out, static_cast<std::uint64_t>(provenance.size()));
+    out.write(provenance.data(), static_cast<std::streamsize>(provenance.size()));
     put(out, static_cast<std::uint64_t>(particles.size()));
     put(out, diameter);
     put(out, box);
@@ -1254,16 +1419,35 @@ namespace usp::dynamics
           lists.push_back(nb[i * nb_capacity + m]);
       }
     put_vector(out, lists);
-    if (!out)
+    const std::string payload = out.str();
+    file.write(checkpoint_magic, sizeof checkpoint_magic);
+    put(file, static_cast<std::uint64_t>(payload.size()));
+    file.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+    put(file, crc32(payload));
+    if (!out || !file)
       throw std::runtime_error("checkpoint: write failed");
   }
 
-  void Simulation::load_checkpoint(std::istream &in)
+  std::string Simulation::checkpoint_provenance(std::istream &in)
   {
-    char magic[8];
-    if (!in.read(magic, sizeof magic) || !std::equal(magic, magic + 8, checkpoint_magic))
-      throw std::runtime_error("checkpoint: not a usp chamber checkpoint (or of another version)");
+    std::istringstream payload(checked_payload(in));
+    std::uint64_t size = 0;
+    get(payload, size);
+    if (size > payload.str().size())
+      throw std::runtime_error("checkpoint: corrupt file");
+    std::string text(size, '\0');
+    payload.read(text.data(), static_cast<std::streamsize>(size));
+    return text;
+  }
+
+  void Simulation::load_checkpoint(std::istream &file)
+  {
+    std::istringstream in(checked_payload(file));
     std::uint64_t n = 0;
+    get(in, n); // the provenance text: checkpoint_provenance()
+    if (n > in.str().size())
+      throw std::runtime_error("checkpoint: corrupt file");
+    in.seekg(static_cast<std::streamoff>(n), std::ios::cur);
     double d        = 0;
     std::array<double, 3> b{};
     get(in, n);
@@ -1332,6 +1516,53 @@ namespace usp::dynamics
         for (std::uint32_t m = 0; m < members; ++m)
           add_neighbour(i, lists.at(pos++));
       }
+    validate_loaded_state();
+    window_events = count.events();
+    window_start  = now;
+  }
+
+  // A checkpoint whose checksum matches can still hold a state no run can
+  // reach (written by a faulty build, edited): refused with what is wrong.
+  void Simulation::validate_loaded_state() const
+  {
+    const std::size_t n = particles.size();
+    auto fail           = [](const std::string &what) { throw std::runtime_error("checkpoint: invalid state: " + what); };
+    if (!std::isfinite(now) || !std::isfinite(observed) || now < 0 || observed < now)
+      fail("the time is not finite or negative");
+    std::vector<char> seen(n, 0);
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        if (shot_id[k] >= n || seen[shot_id[k]])
+          fail("shot id " + std::to_string(shot_id[k]) + " out of range or repeated (" + std::to_string(n) +
+               " shot)");
+        seen[shot_id[k]] = 1;
+        const Particle &q = particles[k];
+        if (!q.r.allFinite() || !q.v.allFinite() || !std::isfinite(q.t) || q.t > now ||
+            !centre[k].allFinite() || (!spin.empty() && !spin[k].allFinite()))
+          fail("shot " + std::to_string(shot_id[k]) + ": a position, velocity, time or spin is not finite (or "
+               "later than the state's time)");
+      }
+    const double tol = 1e-3 * diameter;
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        const Eigen::Vector3d r = position_now(static_cast<std::uint32_t>(k));
+        for (int a = 0; a < 3; ++a)
+          if (!periodic[a] &&
+              (r[a] < radius - tol - (a == 2 ? prm.amplitude : 0.0) || r[a] > box[a] - radius + tol))
+            {
+              std::ostringstream m;
+              m << "shot " << shot_id[k] << " at (" << r[0] << ", " << r[1] << ", " << r[2]
+                << ") m is outside the chamber";
+              fail(m.str());
+            }
+      }
+    for (const SampleImpact &hit : sample_impacts)
+      if (hit.shot >= n || !std::isfinite(hit.time) || hit.time > now || !std::isfinite(hit.normal_velocity) ||
+          !hit.velocity_before.allFinite() || !hit.velocity_after.allFinite())
+        fail("a recorded impact has a shot id out of range or a non-finite value");
+    for (const Event &e : queue.entries())
+      if (std::isnan(e.time) || e.time < now - 1e-9 * (1 + now))
+        fail("a pending event time is not a number or before the state's time");
   }
 
   bool Simulation::calendar_consistent() const

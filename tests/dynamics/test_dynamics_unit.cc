@@ -1,6 +1,9 @@
 // Unit tests of the chamber dynamics: the pieces, each against a value
 // computed independently.
 #include <array>
+#include <boost/crc.hpp>
+#include <cstring>
+#include <limits>
 #include <cmath>
 #include <gtest/gtest.h>
 #include <random>
@@ -344,4 +347,150 @@ TEST(RoughSpheres, ObliqueImpactStickingAndSliding)
       // Energy: translation + rotation, what the contact took is booked.
       EXPECT_NEAR(sim.energy_ledger_residual(), 0.0, 1e-18);
     }
+}
+
+// Budgets (ChamberParameters::event_budget, wall_time_budget): the run ends
+// at the budget, says why, stays consistent and later calls return at once;
+// the event budget stops at the same event as a plain run of that length.
+TEST(Budget, EventAndWallTimeBudgetsStopTheRun)
+{
+  ChamberParameters p;
+  p.end_time     = 5;
+  p.warm_up_time = 0;
+  p.event_budget = 20000;
+  Simulation sim(p);
+  sim.run_until(p.end_time);
+  ASSERT_TRUE(sim.stopped());
+  EXPECT_EQ(sim.stop_reason(), StopReason::events);
+  EXPECT_EQ(sim.counts().events(), p.event_budget);
+  EXPECT_LT(sim.time(), p.end_time);
+  EXPECT_NE(sim.stop_message().find("event budget"), std::string::npos);
+  const double t_stop = sim.time();
+  sim.run_until(p.end_time); // sticky: nothing more
+  EXPECT_EQ(sim.time(), t_stop);
+  EXPECT_EQ(sim.counts().events(), p.event_budget);
+  EXPECT_TRUE(sim.calendar_consistent());
+  EXPECT_FALSE(sim.outside_box(1e-9));
+  for (const SampleImpact &hit : sim.impacts())
+    EXPECT_LE(hit.time, t_stop);
+
+  ChamberParameters q = p;
+  q.event_budget      = 0;
+  Simulation plain(q);
+  plain.run_until(t_stop);
+  EXPECT_EQ(plain.impacts().size(), sim.impacts().size());
+  EXPECT_FALSE(plain.stopped());
+
+  ChamberParameters w  = q;
+  w.wall_time_budget   = 1e-9; // spent at the first check (4096 events)
+  Simulation timed(w);
+  timed.run_until(w.end_time);
+  EXPECT_EQ(timed.stop_reason(), StopReason::wall_time);
+  EXPECT_LT(timed.time(), 1.0);
+  EXPECT_NE(timed.stop_message().find("wall-time budget"), std::string::npos);
+}
+
+// Inelastic collapse (no regularisation, C0 = 0.01 on every surface): the
+// stall guard stops the run within seconds with the figure, the busiest shot
+// and surface, instead of processing events without time advance forever.
+TEST(Budget, InelasticCollapseIsDetected)
+{
+  ChamberParameters p;
+  p.shot_count    = 20;
+  p.end_time      = 30;
+  p.warm_up_time  = 0;
+  p.elastic_below = 0;
+  for (auto &law : p.restitution)
+    law = RestitutionLaw(0.01, 1.0);
+  Simulation sim(p);
+  sim.run_until(p.end_time);
+  ASSERT_TRUE(sim.stopped()) << "t = " << sim.time() << ", events " << sim.counts().events();
+  EXPECT_EQ(sim.stop_reason(), StopReason::stall);
+  EXPECT_NE(sim.stop_message().find("events per simulated ms"), std::string::npos);
+  EXPECT_NE(sim.stop_message().find("busiest shot"), std::string::npos);
+  EXPECT_TRUE(sim.event_record().empty()); // the diagnosis leaves no record behind
+}
+
+// Checkpoint integrity: a flipped byte anywhere fails the CRC-32; a state
+// saved with a valid checksum but impossible contents (a ball outside the
+// chamber, a NaN velocity) is refused by the validation, never run.
+TEST(Checkpoint, CorruptedOrImpossibleStateIsRefused)
+{
+  ChamberParameters p;
+  p.end_time     = 1;
+  p.warm_up_time = 0;
+  Simulation sim(p);
+  sim.run_until(0.3);
+  std::stringstream good;
+  sim.save_checkpoint(good, "provenance text\n");
+  const std::string bytes = good.str();
+  {
+    std::istringstream in(bytes);
+    EXPECT_EQ(Simulation::checkpoint_provenance(in), "provenance text\n");
+    Simulation ok(p);
+    std::istringstream again(bytes);
+    EXPECT_NO_THROW(ok.load_checkpoint(again));
+  }
+  for (std::size_t at : {std::size_t(20), bytes.size() / 3, bytes.size() / 2, bytes.size() - 30})
+    {
+      std::string bad = bytes;
+      for (int k = 0; k < 8; ++k)
+        bad[at + k] = static_cast<char>(bad[at + k] ^ 0x5a);
+      std::istringstream in(bad);
+      Simulation target(p);
+      try
+        {
+          target.load_checkpoint(in);
+          ADD_FAILURE() << "flipped bytes at " << at << " accepted";
+        }
+      catch (const std::runtime_error &e)
+        {
+          EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+        }
+    }
+  // Patch the first stored particle record (r then v, doubles) and
+  // re-seal the file with a valid CRC-32: only the validation can refuse it.
+  // Layout (simulation.cc): magic, payload size, provenance size and text,
+  // N, D, box, now, observed, counts, ledger, 3 doubles, the vector's size.
+  const std::size_t payload_at = 16;
+  const std::size_t particle_at = payload_at + 8 + std::string("provenance text\n").size() + 8 + 8 + 24 + 8 +
+                                  8 + sizeof(EventCounts) + sizeof(SurfaceBalance) + 24 + 8;
+  auto refused = [&](int component, double value) {
+    std::string bad = bytes;
+    std::memcpy(&bad[particle_at + 8 * component], &value, sizeof value);
+    boost::crc_32_type crc;
+    crc.process_bytes(bad.data() + payload_at, bad.size() - payload_at - 4);
+    const std::uint32_t sum = crc.checksum();
+    std::memcpy(&bad[bad.size() - 4], &sum, 4);
+    std::istringstream in(bad);
+    Simulation target(p);
+    try
+      {
+        target.load_checkpoint(in);
+      }
+    catch (const std::runtime_error &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string();
+  };
+  EXPECT_NE(refused(0, p.length + 0.01).find("outside the chamber"), std::string::npos); // x 10 mm beyond L
+  EXPECT_NE(refused(5, std::nan("")).find("not finite"), std::string::npos);              // v_z = NaN
+  EXPECT_NE(refused(2, std::numeric_limits<double>::infinity()).find("not finite"), std::string::npos);
+  double x0 = 0;
+  std::memcpy(&x0, &bytes[particle_at], sizeof x0);
+  EXPECT_EQ(refused(0, x0), ""); // the unpatched value re-sealed: accepted
+}
+
+// Portable draws: the engine's sequence is fixed by the C++ standard (its
+// 10000th output for the default seed), and uniform01 is a fixed function of
+// it, so a seed gives the same chamber on every standard library (the test
+// dynamics.no_std_distributions keeps std:: distributions out).
+TEST(Random, PortableDraws)
+{
+  std::mt19937_64 standard;
+  standard.discard(9999);
+  EXPECT_EQ(standard(), 9981545732273789042ULL);
+  std::mt19937_64 rng(1);
+  EXPECT_EQ(uniform01(rng), 0.13387664401253263);
 }
