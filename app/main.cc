@@ -4,10 +4,10 @@
 
 #include "app/cli.h"
 #include "coupling/chamber_stage.h"
+#include "coupling/patch/patch_command.h"
 #include "coupling/pipeline.h"
 #include "impact_fe/impact_command.h"
 #include "impact_fe/three_d/impact_3d_command.h"
-#include "impact_fe/patch/patch_command.h"
 #include "measure/measure_command.h"
 
 int main(int argc, char **argv)
@@ -18,7 +18,7 @@ int main(int argc, char **argv)
                                     {usp::coupling::chamber_subcommand(),
                                      usp::impact_fe::impact_subcommand(),
                                      usp::impact_fe::three_d::impact_3d_subcommand(),
-                                     usp::impact_fe::patch::patch_subcommand(),
+                                     usp::coupling::patch::patch_subcommand(),
                                      usp::coupling::pipeline_subcommand(),
                                      usp::measure::measure_subcommand()});
 }

@@ -5,7 +5,8 @@ add_library(usp_impact_fe
   j2_plasticity.cc
   impact_model.cc
   impact_command.cc
-  solid_cell.cc)
+  solid_cell.cc
+  contact_block.cc)
 usp_deal_ii_target(usp_impact_fe)
 target_link_libraries(usp_impact_fe PUBLIC usp_common usp_prm)
 target_include_directories(usp_impact_fe PUBLIC ${CMAKE_SOURCE_DIR})

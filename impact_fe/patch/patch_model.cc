@@ -46,6 +46,7 @@
 #include <type_traits>
 
 #include "common/errors.h"
+#include "impact_fe/contact_block.h"
 #include "impact_fe/j2_plasticity.h"
 #include "impact_fe/solid_cell.h"
 
@@ -66,13 +67,6 @@ namespace usp::impact_fe::patch
       std::snprintf(buf, sizeof(buf), fmt, a, b, c, d, e);
       return buf;
     }
-
-    struct SurfaceNode
-    {
-      types::global_dof_index dof_z;
-      Point<dim> x;
-      bool owned;
-    };
 
     // 1D Lagrange basis through the two Gauss points of [0, 1].
     inline void gauss_lagrange(double s, double out[2])
@@ -105,13 +99,14 @@ namespace usp::impact_fe::patch
     DoFHandler<dim> dof_handler;
     QGauss<dim> quadrature;
     MappingQ1<dim> mapping;
-    IndexSet owned, relevant;
-    AffineConstraints<double> hanging;
+    BlockDofs block; // owned, relevant, hanging, constant_modes (contact_block.h)
+    IndexSet &owned = block.owned, &relevant = block.relevant;
+    AffineConstraints<double> &hanging = block.hanging;
     std::map<types::global_dof_index, double> dirichlet;
     TrilinosWrappers::SparseMatrix system_matrix;
     VectorType u_owned, u, f_int, flags_owned, flags;
-    std::vector<std::vector<bool>> constant_modes;
-    std::vector<SurfaceNode> surface;
+    std::vector<std::vector<bool>> &constant_modes = block.constant_modes;
+    std::vector<ContactNode> surface;
     std::vector<char> active, ever_active;
     long long n_surface_global = 0;
     std::vector<PlasticState> history, trial;
@@ -163,85 +158,38 @@ namespace usp::impact_fe::patch
 
   void PatchModel::Impl::make_mesh()
   {
-    // 2 x 2 x 1 coarse cubes of edge B = h 2^K, refined K times where a
-    // cell lies within 'transition layers' of its own size of the fine box.
+    // 2 x 2 x 1 coarse cubes of edge B = h 2^K, refined K times towards the
+    // fine box (contact_block.h).
     const int K = std::max(1, int(std::ceil(std::log2(p.block_half_width_m / p.cell_size_m) - 1e-9)));
     h           = p.cell_size_m;
     B           = h * std::pow(2.0, K);
-    const Point<dim> lo(-p.fine_half_width_m, -p.fine_half_width_m, -p.fine_depth_m),
-      hi(p.fine_half_width_m, p.fine_half_width_m, 0);
-    GridGenerator::subdivided_hyper_rectangle(
-      triangulation, std::vector<unsigned int>{2, 2, 1}, Point<dim>(-B, -B, -B), Point<dim>(B, B, 0), true);
-    for (int level = 0; level < K; ++level)
-      {
-        for (const auto &cell : triangulation.active_cell_iterators())
-          if (cell->is_locally_owned())
-            {
-              const double s = cell->extent_in_direction(0);
-              const auto bb  = cell->bounding_box().get_boundary_points();
-              double d2      = 0;
-              for (int k = 0; k < dim; ++k)
-                {
-                  const double gap = std::max({0.0, lo[k] - bb.second[k], bb.first[k] - hi[k]});
-                  d2 += gap * gap;
-                }
-              if (std::sqrt(d2) < p.transition_layers * s * (1 - 1e-9) + 1e-12 * B && s > 1.5 * h)
-                cell->set_refine_flag();
-            }
-        triangulation.execute_coarsening_and_refinement();
-      }
+    make_graded_block(triangulation,
+                      {2, 2, 1},
+                      Point<dim>(-B, -B, -B),
+                      Point<dim>(B, B, 0),
+                      Point<dim>(-p.fine_half_width_m, -p.fine_half_width_m, -p.fine_depth_m),
+                      Point<dim>(p.fine_half_width_m, p.fine_half_width_m, 0),
+                      h,
+                      K,
+                      p.transition_layers);
   }
 
   void PatchModel::Impl::setup_system()
   {
     dof_handler.distribute_dofs(fe);
-    owned = dof_handler.locally_owned_dofs();
-    DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
-    hanging.clear();
-    hanging.reinit(relevant);
-    DoFTools::make_hanging_node_constraints(dof_handler, hanging);
-    hanging.close();
-    TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
-    DoFTools::make_sparsity_pattern(dof_handler, sp, hanging, false, Utilities::MPI::this_mpi_process(comm));
-    sp.compress();
-    system_matrix.reinit(sp);
+    setup_block_dofs(dof_handler, comm, block, system_matrix);
     u_owned.reinit(owned, comm);
     f_int.reinit(owned, comm);
     flags_owned.reinit(owned, comm);
     u.reinit(owned, relevant, comm);
     flags.reinit(owned, relevant, comm);
-    DoFTools::extract_constant_modes(dof_handler, ComponentMask(), constant_modes);
-
-    std::map<types::global_dof_index, double> bv;
-    VectorTools::interpolate_boundary_values(
-      mapping, dof_handler, bottom_id, Functions::ZeroFunction<dim>(dim), bv);
-    for (const auto &kv : bv)
-      if (owned.is_element(kv.first) && !hanging.is_constrained(kv.first))
-        dirichlet[kv.first] = 0;
+    add_homogeneous_dirichlet(dof_handler, bottom_id, ComponentMask(), owned, hanging, dirichlet);
 
     // Surface nodes the shots may touch: the top of the fine zone.
-    std::map<types::global_dof_index, Point<dim>> support;
-    DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
-    std::map<types::global_dof_index, SurfaceNode> nodes;
-    std::vector<types::global_dof_index> fdofs(fe.n_dofs_per_face());
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      if (!cell->is_artificial())
-        for (const auto f : cell->face_indices())
-          if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == top_id)
-            {
-              cell->face(f)->get_dof_indices(fdofs);
-              for (unsigned int i = 0; i < fdofs.size(); ++i)
-                if (fe.face_system_to_component_index(i).first == 2)
-                  {
-                    SurfaceNode n{fdofs[i], support.at(fdofs[i]), owned.is_element(fdofs[i])};
-                    if (std::abs(n.x[0]) <= p.fine_half_width_m * (1 + 1e-9) &&
-                        std::abs(n.x[1]) <= p.fine_half_width_m * (1 + 1e-9) &&
-                        !hanging.is_constrained(fdofs[i]))
-                      nodes[fdofs[i]] = n;
-                  }
-            }
-    for (const auto &kv : nodes)
-      surface.push_back(kv.second);
+    const double w = p.fine_half_width_m * (1 + 1e-9);
+    surface        = contact_nodes(dof_handler, top_id, owned, hanging, [w](const Point<dim> &x) {
+      return std::abs(x[0]) <= w && std::abs(x[1]) <= w;
+    });
     active.assign(surface.size(), 0);
     ever_active.assign(surface.size(), 0);
     long long n_own = 0;
@@ -350,18 +298,17 @@ namespace usp::impact_fe::patch
         for (std::size_t i = 0; i < surface.size(); ++i)
           if (surface[i].owned)
             {
-              const double gap = sphere_z(surface[i].x, delta) - u(surface[i].dof_z);
-              const double P   = -f_int(surface[i].dof_z);
-              char now         = contact && (active[i] ? (P > 0 || gap < 0) : gap < 0);
-              if (now != active[i] && changes_seen > 3 * n_surface_global)
-                now = active[i]; // a node that flip-flops late keeps its state
+              const double gap = sphere_z(surface[i].x, delta) - u(surface[i].dof[2]);
+              const double P   = -f_int(surface[i].dof[2]);
+              const char now =
+                in_contact(contact, active[i], gap, P, changes_seen > 3 * n_surface_global);
               changed += now != active[i];
-              flags_owned(surface[i].dof_z) = now ? 1.0 : 0.0;
+              flags_owned(surface[i].dof[2]) = now ? 1.0 : 0.0;
             }
         flags_owned.compress(VectorOperation::insert);
         flags = flags_owned;
         for (std::size_t i = 0; i < surface.size(); ++i)
-          active[i] = flags(surface[i].dof_z) > 0.5;
+          active[i] = flags(surface[i].dof[2]) > 0.5;
         changed = (long long)std::llround(Utilities::MPI::sum(double(changed), comm));
         changes_seen += changed;
 
@@ -372,10 +319,10 @@ namespace usp::impact_fe::patch
         for (std::size_t i = 0; i < surface.size(); ++i)
           if (surface[i].owned && active[i])
             {
-              const double gap        = sphere_z(surface[i].x, delta) - u(surface[i].dof_z);
-              fixed[surface[i].dof_z] = gap;
+              const double gap        = sphere_z(surface[i].x, delta) - u(surface[i].dof[2]);
+              fixed[surface[i].dof[2]] = gap;
               gap_error               = std::max(gap_error, std::abs(gap));
-              const double P          = -f_int(surface[i].dof_z);
+              const double P          = -f_int(surface[i].dof[2]);
               reference += std::abs(P);
               Fn += P;
             }
@@ -481,7 +428,7 @@ namespace usp::impact_fe::patch
     double g0 = std::numeric_limits<double>::max();
     for (std::size_t i = 0; i < surface.size(); ++i)
       if (surface[i].owned)
-        g0 = std::min(g0, sphere_z(surface[i].x, 0) - u(surface[i].dof_z));
+        g0 = std::min(g0, sphere_z(surface[i].x, 0) - u(surface[i].dof[2]));
     g0                  = Utilities::MPI::min(g0, comm);
     const double delta0 = g0; // sphere_z(delta0) touches the highest point below the shot
 
@@ -554,16 +501,8 @@ namespace usp::impact_fe::patch
     // F^(2/3) linear in delta through the two last loaded states.
     {
       const std::size_t nh = hist_F.size();
-      const double t_b = hist_t[nh - 2], d_b = hist_d[nh - 2], F_b = hist_F[nh - 2];
-      double tau = t - t_b;
-      if (nh >= 3 && hist_F[nh - 3] > F_b && F_b > 0)
-        {
-          const double d_a = hist_d[nh - 3], F_a = hist_F[nh - 3];
-          const double ka = std::pow(F_a, 2.0 / 3.0), kb = std::pow(F_b, 2.0 / 3.0);
-          const double d_sep = d_b - kb * (d_a - d_b) / (ka - kb);
-          if (vn_b < 0)
-            tau = std::min(std::max((d_sep - d_b) / vn_b, 0.0), t - t_b);
-        }
+      const double t_b = hist_t[nh - 2], F_b = hist_F[nh - 2];
+      const double tau = time_to_separation(hist_t, hist_F, hist_d, vn_b);
       res.contact_time_s       = t_b + tau;
       res.rebound_velocity_m_s = -(vn_b - 0.4 * F_b / mass * tau);
     }

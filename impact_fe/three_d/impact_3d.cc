@@ -77,6 +77,7 @@
 #include <map>
 
 #include "common/errors.h"
+#include "impact_fe/contact_block.h"
 #include "impact_fe/j2_plasticity.h"
 #include "impact_fe/solid_cell.h"
 
@@ -95,13 +96,6 @@ namespace usp::impact_fe::three_d
       std::snprintf(buf, sizeof(buf), fmt, a, b, c, d);
       return buf;
     }
-
-    struct SurfaceNode
-    {
-      types::global_dof_index dof[3];
-      Point<dim> x;
-      bool owned;
-    };
 
     // A sparse LU factorisation (Amesos: MUMPS, distributed over the ranks)
     // of a copy of the Newton matrix, applied as the preconditioner of GMRES
@@ -202,15 +196,16 @@ namespace usp::impact_fe::three_d
     DoFHandler<dim> dof_handler;
     QGauss<dim> quadrature;
     MappingQ1<dim> mapping;
-    IndexSet owned, relevant;
-    AffineConstraints<double> hanging;
+    BlockDofs block; // owned, relevant, hanging, constant_modes (contact_block.h)
+    IndexSet &owned = block.owned, &relevant = block.relevant;
+    AffineConstraints<double> &hanging = block.hanging;
     std::map<types::global_dof_index, double> dirichlet; // locally relevant, homogeneous
     AffineConstraints<double> newton_constraints;        // hanging + Dirichlet + active contact, for du
     TrilinosWrappers::SparseMatrix system_matrix;
     VectorType u_owned, u, u_committed, f_int, flags_owned, flags;
-    std::vector<std::vector<bool>> constant_modes;
+    std::vector<std::vector<bool>> &constant_modes = block.constant_modes;
 
-    std::vector<SurfaceNode> surface; // locally relevant, not hanging
+    std::vector<ContactNode> surface; // locally relevant, not hanging
     std::vector<char> active, ever_active;
     std::vector<Tensor<1, 2>> T_old, T_now; // friction forces at the nodes (owned)
     std::vector<char> friction_state;       // 0 not set, 1 stick, 2 slip (this Newton loop)
@@ -286,98 +281,43 @@ namespace usp::impact_fe::three_d
     L              = h * std::pow(2.0, K);
     slide_est      = std::abs(vt0) * t_est + std::abs(p.spin_rad_s) * R * t_est;
     const double r = b.fine_zone_radius * a_est;
-    const Point<dim> lo(-r, 0, -b.fine_zone_depth * a_est), hi(r + slide_est, r, 0);
-    GridGenerator::subdivided_hyper_rectangle(
-      triangulation, std::vector<unsigned int>{2, 1, 1}, Point<dim>(-L, 0, -L), Point<dim>(L, L, 0), true);
-    for (int level = 0; level < K; ++level)
-      {
-        for (const auto &cell : triangulation.active_cell_iterators())
-          if (cell->is_locally_owned())
-            {
-              const double s = cell->extent_in_direction(0);
-              const auto bb  = cell->bounding_box().get_boundary_points();
-              double d2      = 0;
-              for (int k = 0; k < dim; ++k)
-                {
-                  const double gap = std::max({0.0, lo[k] - bb.second[k], bb.first[k] - hi[k]});
-                  d2 += gap * gap;
-                }
-              if (std::sqrt(d2) < p.transition_layers * s * (1 - 1e-9) + 1e-12 * L && s > 1.5 * h)
-                cell->set_refine_flag();
-            }
-        triangulation.execute_coarsening_and_refinement();
-      }
+    make_graded_block(triangulation,
+                      {2, 1, 1},
+                      Point<dim>(-L, 0, -L),
+                      Point<dim>(L, L, 0),
+                      Point<dim>(-r, 0, -b.fine_zone_depth * a_est),
+                      Point<dim>(r + slide_est, r, 0),
+                      h,
+                      K,
+                      p.transition_layers);
   }
 
   void ObliqueImpact::setup_system()
   {
     dof_handler.distribute_dofs(fe);
-    owned = dof_handler.locally_owned_dofs();
-    DoFTools::extract_locally_relevant_dofs(dof_handler, relevant);
-    hanging.clear();
-    hanging.reinit(relevant);
-    DoFTools::make_hanging_node_constraints(dof_handler, hanging);
-    hanging.close();
-
-    TrilinosWrappers::SparsityPattern sp(owned, owned, relevant, comm);
-    DoFTools::make_sparsity_pattern(dof_handler, sp, hanging, false, Utilities::MPI::this_mpi_process(comm));
-    sp.compress();
-    system_matrix.reinit(sp);
+    setup_block_dofs(dof_handler, comm, block, system_matrix);
     u_owned.reinit(owned, comm);
     f_int.reinit(owned, comm);
     flags_owned.reinit(owned, comm);
     u.reinit(owned, relevant, comm);
     u_committed.reinit(owned, relevant, comm);
     flags.reinit(owned, relevant, comm);
-    DoFTools::extract_constant_modes(dof_handler, ComponentMask(), constant_modes);
 
-    // Homogeneous Dirichlet rows (owned, not hanging): the bottom, and u_y on the symmetry plane.
-    std::map<types::global_dof_index, double> bv;
-    VectorTools::interpolate_boundary_values(
-      mapping, dof_handler, bottom, Functions::ZeroFunction<dim>(dim), bv);
-    VectorTools::interpolate_boundary_values(mapping,
-                                             dof_handler,
-                                             symmetry_plane,
-                                             Functions::ZeroFunction<dim>(dim),
-                                             bv,
-                                             ComponentMask(std::vector<bool>{false, true, false}));
-    // Kept for all locally relevant dofs: every rank must constrain a row the
-    // same way before its cells' contributions are sent to the row's owner.
-    for (const auto &kv : bv)
-      if (relevant.is_element(kv.first) && !hanging.is_constrained(kv.first))
-        dirichlet[kv.first] = 0;
+    // Homogeneous Dirichlet rows (not hanging): the bottom, and u_y on the
+    // symmetry plane, kept for all locally relevant dofs: every rank must
+    // constrain a row the same way before its cells' contributions are sent
+    // to the row's owner.
+    add_homogeneous_dirichlet(dof_handler, bottom, ComponentMask(), relevant, hanging, dirichlet);
+    add_homogeneous_dirichlet(
+      dof_handler, symmetry_plane, ComponentMask(std::vector<bool>{false, true, false}), relevant, hanging, dirichlet);
 
     // Surface nodes that the shot may touch: the top face inside the fine
     // zone widened by one contact radius.
-    std::map<types::global_dof_index, Point<dim>> support;
-    DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
     const double xlo = -(b.fine_zone_radius + 1) * a_est, xhi = (b.fine_zone_radius + 1) * a_est + slide_est,
                  ymax = (b.fine_zone_radius + 1) * a_est;
-    std::map<types::global_dof_index, SurfaceNode> nodes;
-    std::vector<types::global_dof_index> fdofs(fe.n_dofs_per_face());
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      if (!cell->is_artificial())
-        for (const auto f : cell->face_indices())
-          if (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == top)
-            {
-              cell->face(f)->get_dof_indices(fdofs);
-              std::map<unsigned int, SurfaceNode> by_base;
-              for (unsigned int i = 0; i < fdofs.size(); ++i)
-                {
-                  const auto ci                    = fe.face_system_to_component_index(i);
-                  by_base[ci.second].dof[ci.first] = fdofs[i];
-                }
-              for (auto &kv : by_base)
-                {
-                  SurfaceNode n = kv.second;
-                  n.x           = support.at(n.dof[2]);
-                  n.owned       = owned.is_element(n.dof[2]);
-                  if (n.x[0] > xlo && n.x[0] < xhi && n.x[1] < ymax && !hanging.is_constrained(n.dof[2]))
-                    nodes[n.dof[2]] = n;
-                }
-            }
-    for (const auto &kv : nodes)
-      surface.push_back(kv.second);
+    surface = contact_nodes(dof_handler, top, owned, hanging, [=](const Point<dim> &x) {
+      return x[0] > xlo && x[0] < xhi && x[1] < ymax;
+    });
     active.assign(surface.size(), 0);
     ever_active.assign(surface.size(), 0);
     T_old.assign(surface.size(), Tensor<1, 2>());
@@ -526,9 +466,8 @@ namespace usp::impact_fe::three_d
             {
               const double gap = sphere_z(surface[i].x, delta, xc) - u(surface[i].dof[2]);
               const double P   = -f_int(surface[i].dof[2]);
-              char now         = contact && (active[i] ? (P > 0 || gap < 0) : gap < 0);
-              if (now != active[i] && changes_seen > 3 * n_surface_global)
-                now = active[i]; // a node that flip-flops late is kept
+              const char now =
+                in_contact(contact, active[i], gap, P, changes_seen > 3 * n_surface_global);
               if (now != active[i])
                 ++changed;
               char state = 0; // constraint law: 1 stick, 2 slip
@@ -1386,17 +1325,10 @@ namespace usp::impact_fe::three_d
     // is taken to fall in proportion.
     {
       const std::size_t nh = res.history_normal_force_N.size();
-      const double t_b = res.history_time_s[nh - 2], d_b = res.history_penetration_m[nh - 2],
-                   F_b = res.history_normal_force_N[nh - 2], Ft_b = res.history_tangential_force_N[nh - 2];
-      double tau = t - t_b;
-      if (nh >= 3 && res.history_normal_force_N[nh - 3] > F_b && F_b > 0)
-        {
-          const double d_a = res.history_penetration_m[nh - 3], F_a = res.history_normal_force_N[nh - 3];
-          const double ka = std::pow(F_a, 2.0 / 3.0), kb = std::pow(F_b, 2.0 / 3.0);
-          const double d_sep = d_b - kb * (d_a - d_b) / (ka - kb);
-          if (vn_b < 0)
-            tau = std::min(std::max((d_sep - d_b) / vn_b, 0.0), t - t_b);
-        }
+      const double t_b = res.history_time_s[nh - 2], F_b = res.history_normal_force_N[nh - 2],
+                   Ft_b = res.history_tangential_force_N[nh - 2];
+      const double tau = time_to_separation(
+        res.history_time_s, res.history_normal_force_N, res.history_penetration_m, vn_b);
       res.contact_time_s              = t_b + tau;
       res.normal_velocity_out_m_s     = -(vn_b - 0.4 * F_b / mass * tau);
       res.tangential_velocity_out_m_s = vt_b - 0.4 * Ft_b / mass * tau;

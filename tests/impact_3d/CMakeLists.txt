@@ -11,10 +11,11 @@ foreach(_t NormalImpactMatchesAxisymmetric FrictionlessKeepsTangentialVelocity
   add_test(NAME impact_3d.${_t} COMMAND test_impact_3d --gtest_filter=Impact3D.${_t})
   set_tests_properties(impact_3d.${_t} PROPERTIES LABELS physics TIMEOUT 600)
 endforeach()
-# The 1 vs 2 ranks tests (Impact3D.TwoRanksAgreeWithOne*, skipped on one
+# The 1 vs 2 ranks test (Impact3D.TwoRanksAgreeWithOne, skipped on one
 # rank) under mpirun -np 2; the waiting rank yields its core (the machine
-# is shared and oversubscribed).
-foreach(_t TwoRanksAgreeWithOne TwoRanksAgreeWithOneFrictionless)
+# is shared and oversubscribed). One check with friction: its run goes
+# through the frictionless contact rows too (issue 18.5).
+foreach(_t TwoRanksAgreeWithOne)
   add_test(NAME impact_3d.${_t} COMMAND ${MPIEXEC_EXECUTABLE} -np 2
            $<TARGET_FILE:test_impact_3d> --gtest_filter=Impact3D.${_t})
   set_tests_properties(impact_3d.${_t} PROPERTIES LABELS physics PROCESSORS 2 TIMEOUT 600 ENVIRONMENT

@@ -412,11 +412,6 @@ TEST(Impact3D, TwoRanksAgreeWithOne)
   two_ranks_agree_with_one({"Three-d/Incidence angle=45", "Three-d/Friction coefficient=0.1"});
 }
 
-TEST(Impact3D, TwoRanksAgreeWithOneFrictionless)
-{
-  two_ranks_agree_with_one({"Three-d/Incidence angle=45", "Three-d/Friction coefficient=0"});
-}
-
 int main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);

@@ -1,7 +1,7 @@
 # Multi-impact patch (issue 6): one ctest entry per test. Own main (MPI is
 # initialised before GoogleTest runs).
 add_executable(test_impact_patch test_impact_patch.cc)
-target_link_libraries(test_impact_patch PRIVATE usp_impact_patch GTest::gtest)
+target_link_libraries(test_impact_patch PRIVATE usp_patch_command GTest::gtest)
 usp_deal_ii_target(test_impact_patch)
 target_compile_options(test_impact_patch PRIVATE ${USP_WARNINGS})
 foreach(_t OneImpactMatchesAxisymmetric SecondImpactAtSamePointDoesLessPlasticWork

@@ -14,11 +14,13 @@
 #include "coupling/pipeline.h"
 #include "impact_fe/impact_model.h"
 #include "impact_fe/j2_plasticity.h"
-#include "impact_fe/patch/patch_command.h"
+#include "coupling/patch/patch_parameters.h"
+#include "coupling/patch/patch_run.h"
 #include "impact_fe/patch/patch_model.h"
 
 using namespace usp::impact_fe;
 using namespace usp::impact_fe::patch;
+using namespace usp::coupling::patch;
 
 namespace
 {

@@ -4,7 +4,7 @@ stress after the last impact against the pipeline's average of the same
 impacts' single-impact profiles (and the isotropic-only run), the profile
 after each impact, and the peak versus coverage.
 
-    /usr/bin/python3 impact_fe/patch/plot_patch.py RUN_FOLDER
+    /usr/bin/python3 coupling/patch/plot_patch.py RUN_FOLDER
 """
 import os
 import sys

@@ -1,17 +1,18 @@
 #pragma once
-// `usp patch`: a square patch of the sample struck by the chamber's impacts
-// in time order (docs/theory_patch.md).
+// `usp patch` (docs/theory_patch.md): its parameters (the Impact section of
+// the single-impact model, the Patch section), their checks, and the
+// isotropic-only counterpart of a combined-hardening target.
 #include <deal.II/base/parameter_handler.h>
 
-#include <cstdint>
 #include <string>
-#include <vector>
 
-#include "common/parameters.h"
 #include "impact_fe/impact_parameters.h"
 
-namespace usp::impact_fe::patch
+namespace usp::coupling::patch
 {
+  using impact_fe::ImpactParameters;
+  using impact_fe::TargetMaterial;
+
   enum class Placement
   {
     modulo,    // every recorded point, taken modulo the impact square's side
@@ -46,16 +47,7 @@ namespace usp::impact_fe::patch
   /// Voce with Q + C_k/gamma_k (linear H + C_k if gamma_k = 0).
   TargetMaterial isotropic_counterpart(const TargetMaterial &m);
 
-  /// Impacts mapped into the impact square |x|, |y| <= S/2, in time order.
-  struct Sequence
-  {
-    std::vector<double> time_s, x_m, y_m, normal_velocity_m_s, angle_deg;
-  };
-  /// Reads impacts.h5 (datasets impacts/time, x, y, normal_velocity, angle;
-  /// root attributes chamber_length_m, chamber_width_m) and maps its points
-  /// into the square of side S: modulo, shifted by a seeded offset, or the
-  /// points inside a seeded random sub-square. Throws InputError.
-  Sequence read_sequence(const std::string &impacts_h5, Placement placement, double side, std::uint64_t seed);
-
-  usp::Subcommand patch_subcommand();
-} // namespace usp::impact_fe::patch
+  /// PATH as given if it exists (or is absolute or empty), else relative to
+  /// the source tree if it exists there.
+  std::string resolve_input(const std::string &path);
+} // namespace usp::coupling::patch

@@ -1,0 +1,303 @@
+// Outputs of `usp patch` (patch_output.h).
+#include "coupling/patch/patch_output.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+#include "common/hdf5_file.h"
+#include "common/json.h"
+#include "common/run_folder.h"
+#include "coupling/pipeline.h"
+
+namespace usp::coupling::patch
+{
+  using namespace impact_fe;
+  using namespace impact_fe::patch;
+
+  namespace
+  {
+    struct Metrics
+    {
+      double peak = 0, depth = 0, compressive_depth = 0;
+    };
+    Metrics metrics(const std::vector<double> &z, const std::vector<double> &s)
+    {
+      const auto m = profile_metrics(z, s);
+      return {m.peak_stress_Pa, m.depth_of_peak_m, m.compressive_depth_m};
+    }
+
+    std::vector<double> mean_in_plane(const PatchProfiles &p)
+    {
+      std::vector<double> m(p.sigma_xx_Pa.size());
+      for (std::size_t i = 0; i < m.size(); ++i)
+        m[i] = 0.5 * (p.sigma_xx_Pa[i] + p.sigma_yy_Pa[i]);
+      return m;
+    }
+
+    std::vector<double> flatten(const std::vector<std::vector<double>> &rows)
+    {
+      std::vector<double> out;
+      for (const auto &r : rows)
+        out.insert(out.end(), r.begin(), r.end());
+      return out;
+    }
+
+    JsonObject compare(const std::vector<double> &z,
+                       const std::vector<double> &patch,
+                       const std::vector<double> &reference,
+                       const std::string &what)
+    {
+      const Metrics a = metrics(z, patch), b = metrics(z, reference);
+      JsonObject j;
+      j.add("what", what)
+        .add("patch_peak_stress_Pa", a.peak)
+        .add("reference_peak_stress_Pa", b.peak)
+        .add("peak_difference_Pa", a.peak - b.peak)
+        .add("peak_relative_difference", b.peak != 0 ? (a.peak - b.peak) / std::abs(b.peak) : 0.0)
+        .add("patch_depth_of_peak_m", a.depth)
+        .add("reference_depth_of_peak_m", b.depth)
+        .add("depth_of_peak_difference_m", a.depth - b.depth)
+        .add("patch_compressive_depth_m", a.compressive_depth)
+        .add("reference_compressive_depth_m", b.compressive_depth)
+        .add("compressive_depth_difference_m", a.compressive_depth - b.compressive_depth)
+        .add("compressive_depth_relative_difference",
+             b.compressive_depth > 0 ? (a.compressive_depth - b.compressive_depth) / b.compressive_depth
+                                     : 0.0);
+      return j;
+    }
+  } // namespace
+
+  void write_patch_outputs(const PatchParameters &p,
+                           const PatchStudy &study,
+                           RunContext &ctx,
+                           const std::function<void(const std::string &)> &log)
+  {
+    if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
+      return;
+    const std::string &record         = study.record;
+    const ImpactParameters &ip        = study.impact;
+    const ImpactParameters &ip_iso    = study.impact_isotropic;
+    const double v_rms                = study.v_rms;
+    const double v_yield              = study.v_yield;
+    const double L                    = study.L;
+    const double S                    = study.S;
+    const double cov                  = study.coverage;
+    const std::size_t n               = study.n;
+    const int plastic                 = study.plastic;
+    const bool do_iso                 = study.isotropic;
+    const Sequence &seq               = study.sequence;
+    const std::vector<double> &depth  = study.depth_m;
+    const std::vector<double> &print_d = study.print_diameter_m;
+    const std::vector<double> &coverage = study.coverage_after_impact;
+    const auto &single                = study.single;
+    const auto &avg                   = study.average;
+    const auto &sup                   = study.superposition;
+    const auto &avg_iso               = study.average_isotropic;
+    const PatchRun &main_run          = study.combined;
+    const PatchRun &iso_run           = study.isotropic_run;
+    const std::size_t np              = depth.size();
+
+
+    const PatchProfiles &last           = main_run.profiles.back();
+    const std::vector<double> mean_last = mean_in_plane(last);
+    JsonObject j;
+    j.add("target_material", ip.target.name)
+      .add("hardening_law", to_string(ip.target.law))
+      .add("chamber_record", record)
+      .add("placement", p.placement == Placement::modulo ? "modulo" : "sub-square")
+      .add("reference_velocity_m_s", v_rms)
+      .add("reference_print_diameter_m", study.reference_print_diameter_m)
+      .add("patch_size_m", L)
+      .add("impact_square_m", S)
+      .add("impacts", (long long)n)
+      .add("plastic_impacts", plastic)
+      .add("yield_onset_velocity_m_s", v_yield)
+      .add("painted_coverage", cov)
+      .add("cell_size_m", main_run.h)
+      .add("block_half_width_m", main_run.B)
+      .add("dofs", main_run.dofs)
+      .add("cells", main_run.cells)
+      .add("mpi_ranks", (long long)dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD))
+      .add("wall_time_3d_s", main_run.wall)
+      .add("wall_time_s", ctx.folder.elapsed_seconds());
+    j.add("patch_vs_pipeline_average",
+          compare(depth,
+                  mean_last,
+                  avg.back(),
+                  "patch mean in-plane stress vs (1/N) sum of print-averaged sigma_rr"));
+    j.add("patch_vs_print_superposition",
+          compare(depth, mean_last, sup.back(), "patch mean in-plane stress vs print-disc superposition"));
+    if (do_iso)
+      {
+        const std::vector<double> mean_iso = mean_in_plane(iso_run.profiles.back());
+        j.add("isotropic_vs_combined",
+              compare(depth, mean_iso, mean_last, "isotropic patch vs combined patch"));
+        j.add("isotropic_patch_vs_pipeline_average",
+              compare(depth, mean_iso, avg_iso.back(), "isotropic patch vs its pipeline average"));
+        j.add("isotropic_material", ip_iso.target.name);
+      }
+    // Convergence with coverage: the peak of the patch mean after each impact.
+    std::vector<double> peak_k, peak_avg_k;
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        peak_k.push_back(metrics(depth, mean_in_plane(main_run.profiles[k])).peak);
+        peak_avg_k.push_back(metrics(depth, avg[k]).peak);
+      }
+    j.add("coverage_after_impact", coverage).add("patch_peak_after_impact_Pa", peak_k);
+    j.add("pipeline_average_peak_after_impact_Pa", peak_avg_k);
+    ctx.folder.write_text("summary.json", j.str() + "\n");
+
+    {
+      H5Writer h5(ctx.folder.path("patch.h5"));
+      write_provenance(h5, ctx.provenance);
+      h5.set_attribute("target_material", ip.target.name);
+      h5.set_attribute("hardening_law", to_string(ip.target.law));
+      h5.set_attribute("axes",
+                       std::string("x, y in the surface (the averaging square |x|, |y| <= L/2), z up, "
+                                   "the surface at z = 0; depth = -z"));
+      h5.set_attribute("patch_size_m", L);
+      h5.set_attribute("impact_square_m", S);
+      h5.set_attribute("chamber_record", record);
+      {
+        struct Column
+        {
+          const char *name;
+          const std::vector<double> &values;
+          const char *units, *what;
+        };
+        const Column columns[] = {
+          {"time_s", seq.time_s, "s", "chamber time of each impact of the sequence"},
+          {"x_m", seq.x_m, "m", "impact point x in the patch (mapped from the record)"},
+          {"y_m", seq.y_m, "m", "impact point y in the patch (mapped from the record)"},
+          {"normal_velocity_m_s",
+           seq.normal_velocity_m_s,
+           "m/s",
+           "normal impact velocity (the only velocity component used)"},
+          {"angle_deg", seq.angle_deg, "deg", "recorded incidence angle (not used: normal impacts)"}};
+        for (const Column &c : columns)
+          h5.write(std::string("sequence/") + c.name,
+                   std::vector<double>(c.values.begin(), c.values.begin() + n),
+                   c.units,
+                   c.what);
+      }
+      h5.write(
+        "sequence/print_diameter_m",
+        print_d,
+        "m",
+        "print diameter of the axisymmetric model at the impact's velocity (0 below the yield onset)");
+      h5.write("sequence/painted_coverage",
+               coverage,
+               "1",
+               "painted coverage of the averaging square after each impact");
+      std::vector<double> rest, work, pd3, force;
+      for (const auto &o : main_run.outcomes)
+        {
+          rest.push_back(o.restitution);
+          work.push_back(o.plastic_work_J);
+          pd3.push_back(o.print_diameter_m);
+          force.push_back(o.peak_force_N);
+        }
+      h5.write("sequence/restitution_3d",
+               rest,
+               "1",
+               "rebound / impact velocity in the patch model (0: elastic, skipped)");
+      h5.write("sequence/plastic_work_3d_J", work, "J", "plastic work of each impact in the patch model");
+      h5.write("sequence/print_diameter_3d_m",
+               pd3,
+               "m",
+               "twice the largest distance of a contact node from the impact axis in the patch model");
+      h5.write("sequence/peak_force_3d_N", force, "N", "peak contact force in the patch model");
+      h5.write("depth_m", depth, "m", "depth below the original surface");
+      auto rows = [&](const PatchRun &r, std::vector<double> PatchProfiles::*f) {
+        std::vector<std::vector<double>> m;
+        for (const auto &pr : r.profiles)
+          m.push_back(pr.*f);
+        return flatten(m);
+      };
+      auto write_run = [&](const std::string &g, const PatchRun &r) {
+        std::vector<std::vector<double>> means;
+        for (const auto &pr : r.profiles)
+          means.push_back(mean_in_plane(pr));
+        struct Field
+        {
+          const char *name;
+          std::vector<double> values;
+          const char *units, *what;
+        };
+        const Field fields[] = {
+          {"sigma_xx_Pa", rows(r, &PatchProfiles::sigma_xx_Pa), "Pa", "residual sigma_xx"},
+          {"sigma_yy_Pa", rows(r, &PatchProfiles::sigma_yy_Pa), "Pa", "residual sigma_yy"},
+          {"sigma_mean_Pa", flatten(means), "Pa", "(sigma_xx + sigma_yy)/2"},
+          {"sigma_zz_Pa", rows(r, &PatchProfiles::sigma_zz_Pa), "Pa", "residual sigma_zz"},
+          {"peeq", rows(r, &PatchProfiles::peeq), "1", "equivalent plastic strain"}};
+        for (const Field &f : fields)
+          h5.write_matrix(g + "/" + f.name,
+                          f.values,
+                          n,
+                          np,
+                          f.units,
+                          std::string(f.what) +
+                            " averaged over the averaging square, after each impact (rows) at each depth");
+      };
+      write_run("patch", main_run);
+      h5.write_matrix(
+        "single/sigma_rr_print_average_Pa",
+        flatten(single),
+        n,
+        np,
+        "Pa",
+        "axisymmetric model: residual sigma_rr averaged over the print disc, each impact (rows)");
+      h5.write_matrix(
+        "single/pipeline_average_Pa",
+        flatten(avg),
+        n,
+        np,
+        "Pa",
+        "the pipeline's average (1/k) sum_{i<=k} of the print-averaged profiles, after k impacts");
+      h5.write_matrix("single/print_superposition_Pa",
+                      flatten(sup),
+                      n,
+                      np,
+                      "Pa",
+                      "(1/L^2) sum_{i<=k} |print disc i inside the square| x print-averaged profile i");
+      if (do_iso)
+        {
+          write_run("isotropic/patch", iso_run);
+          h5.write_matrix("isotropic/single/pipeline_average_Pa",
+                          flatten(avg_iso),
+                          n,
+                          np,
+                          "Pa",
+                          "the pipeline's average with the isotropic counterpart, after k impacts");
+          h5.write_string("isotropic/material", ip_iso.target.name, "isotropic-only counterpart material");
+        }
+      h5.close();
+    }
+
+    if (p.make_plots)
+      {
+        const std::string cmd = std::string("/usr/bin/python3 ") + USP_SOURCE_DIR +
+                                "/coupling/patch/plot_patch.py '" + ctx.folder.dir() + "' > '" +
+                                ctx.folder.path("plot.log") + "' 2>&1";
+        const int rc = std::system(cmd.c_str());
+        if (rc != 0)
+          ctx.folder.log("warning: plots not made (" + cmd + " returned " + std::to_string(rc) +
+                         "; see plot.log)");
+      }
+
+    const Metrics mp_ = metrics(depth, mean_last), ma = metrics(depth, avg.back());
+    log("patch: after " + std::to_string(n) + " impacts (coverage " + fixed(cov) + "): patch peak " +
+        fixed(mp_.peak) + " Pa at " + fixed(mp_.depth) + " m, compressive depth " +
+        fixed(mp_.compressive_depth) + " m; pipeline average peak " + fixed(ma.peak) + " Pa at " +
+        fixed(ma.depth) + " m, compressive depth " + fixed(ma.compressive_depth) + " m");
+    if (ctx.test_output)
+      {
+        std::cout << "impacts " << n << "\npainted_coverage " << fixed(cov) << "\npatch_peak_Pa "
+                  << fixed(mp_.peak) << "\npipeline_average_peak_Pa " << fixed(ma.peak) << '\n';
+        std::cout.flush();
+      }
+  }
+} // namespace usp::coupling::patch

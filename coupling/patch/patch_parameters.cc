@@ -1,0 +1,176 @@
+// Parameters of `usp patch` (patch_parameters.h).
+#include "coupling/patch/patch_parameters.h"
+
+#include <algorithm>
+
+#include "common/errors.h"
+#include "common/parameters.h"
+#include "common/run_folder.h"
+
+namespace usp::coupling::patch
+{
+  using namespace impact_fe;
+
+  std::string resolve_input(const std::string &path)
+  {
+    if (path.empty() || path[0] == '/' || file_exists(path))
+      return path;
+    const std::string in_source = std::string(USP_SOURCE_DIR) + "/" + path;
+    return file_exists(in_source) ? in_source : path;
+  }
+
+  void declare_patch_parameters(dealii::ParameterHandler &prm)
+  {
+    using namespace dealii::Patterns;
+    prm.enter_subsection("Impact");
+    declare_impact_parameters(prm);
+    // The patch's own default (a second declaration overrides the first's
+    // default): its Q1 hexahedra at 3 cells per contact radius lock in
+    // plastic flow with pointwise volumetric strains.
+    prm.enter_subsection("Mesh");
+    prm.declare_entry("Volumetric strain",
+                      "cell mean",
+                      Selection("pointwise|cell mean"),
+                      "Volumetric strain of the target at the quadrature points, in the patch and in its "
+                      "axisymmetric references: pointwise (full integration) or its cell mean (B-bar, mean "
+                      "dilatation). The patch's default is the cell mean: with pointwise strains its Q1 "
+                      "hexahedra at 3 cells per contact radius lock volumetrically and one impact's "
+                      "print-averaged peak is 36 % too compressive, with the cell mean 4 % "
+                      "(docs/theory_patch.md, Validation).");
+    prm.leave_subsection();
+    prm.leave_subsection();
+    prm.enter_subsection("Patch");
+    prm.declare_entry(
+      "Chamber record",
+      "",
+      Anything(),
+      "impacts.h5 of a 'usp chamber' run whose impacts strike the patch in time order. Empty: "
+      "the chamber runs in-process from 'Chamber scene' into OUTPUT/chamber/.");
+    prm.declare_entry("Chamber scene",
+                      "inputs/chamber/test_small.prm",
+                      Anything(),
+                      "Parameter file of the in-process chamber run (relative paths: to the working folder, "
+                      "else to the source tree). Its own 'Random seed' seeds the chamber.");
+    prm.declare_entry(
+      "Placement",
+      "modulo",
+      Selection("modulo|sub-square"),
+      "modulo: every recorded point (x, y), shifted by a seeded random offset and taken modulo "
+      "the impact square's side S (a periodic tiling of the sample); sub-square: only the "
+      "points inside a seeded random S x S square of the sample, shifted into the patch.");
+    prm.declare_entry("Patch size",
+                      "1.5",
+                      Double(0.5, 20),
+                      "Side L of the averaging square, in print diameters of the axisymmetric model at the "
+                      "record's rms normal velocity (-).");
+    prm.declare_entry("Impact margin",
+                      "0.5",
+                      Double(0, 10),
+                      "Impacts land up to this far beyond the averaging square (S = L + 2 w), in reference "
+                      "contact radii (-): the square's edge sees its neighbours' prints.");
+    prm.declare_entry(
+      "Target coverage",
+      "0.9",
+      Double(0.01, 1.0),
+      "The sequence stops when the painted coverage of the averaging square reaches this (-).");
+    prm.declare_entry("Maximum impacts",
+                      "5",
+                      Integer(1, 100000),
+                      "Or after this many impacts above Johnson's yield onset velocity (-).");
+    prm.declare_entry("Cells per contact radius",
+                      "3",
+                      Integer(1, 64),
+                      "Q1 cubes across the reference contact radius in the uniform zone (-).");
+    prm.declare_entry("Fine zone depth",
+                      "3",
+                      Double(0.5, 50),
+                      "Depth of the uniform zone, in reference contact radii (-).");
+    prm.declare_entry("Block size",
+                      "30",
+                      Double(4, 1000),
+                      "Half width and depth of the target block, in reference contact radii (-); rounded up "
+                      "to h 2^K.");
+    prm.declare_entry("Transition layers",
+                      "1",
+                      Integer(1, 8),
+                      "Cells of each size around the finer zone before the next coarsening (-).");
+    prm.declare_entry("Steps per contact time",
+                      "15",
+                      Integer(5, 100000),
+                      "Base time step of the 3D runs = estimated contact time / this (-).");
+    prm.declare_entry("Linear tolerance",
+                      "1e-8",
+                      Double(1e-14, 1e-2),
+                      "GMRES tolerance relative to the right-hand side (-).");
+    prm.declare_entry("Isotropic comparison",
+                      "true",
+                      Bool(),
+                      "With an armstrong-frederick material: run the sequence again with its isotropic-only "
+                      "counterpart (the same monotonic curve) and report the difference.");
+    prm.declare_entry("Plots", "true", Bool(), "Make patch.png with coupling/patch/plot_patch.py.");
+    prm.leave_subsection();
+  }
+
+  PatchParameters parse_patch_parameters(dealii::ParameterHandler &prm)
+  {
+    PatchParameters p;
+    {
+      ParameterSection s(prm, "Impact");
+      p.impact = parse_impact_parameters(prm);
+    }
+    ParameterSection s(prm, "Patch");
+    p.chamber_record           = prm.get("Chamber record");
+    p.chamber_scene            = prm.get("Chamber scene");
+    p.placement                = prm.get("Placement") == "modulo" ? Placement::modulo : Placement::sub_square;
+    p.patch_size               = prm.get_double("Patch size");
+    p.impact_margin            = prm.get_double("Impact margin");
+    p.target_coverage          = prm.get_double("Target coverage");
+    p.max_impacts              = prm.get_integer("Maximum impacts");
+    p.cells_per_contact_radius = prm.get_integer("Cells per contact radius");
+    p.fine_zone_depth          = prm.get_double("Fine zone depth");
+    p.block_size               = prm.get_double("Block size");
+    p.transition_layers        = prm.get_integer("Transition layers");
+    p.steps_per_contact_time   = prm.get_integer("Steps per contact time");
+    p.linear_tolerance         = prm.get_double("Linear tolerance");
+    p.isotropic_comparison     = prm.get_bool("Isotropic comparison");
+    p.make_plots               = prm.get_bool("Plots");
+    const double half_fine     = p.patch_size + p.impact_margin + 2; // in contact radii, upper estimate
+    require(p.block_size >= 2 * std::max(half_fine, p.fine_zone_depth),
+            "Patch/Block size",
+            p.block_size,
+            "at least twice the fine zone (half width ~ Patch size + Impact margin + 2 contact radii, and "
+            "'Fine zone depth')");
+    if (p.chamber_record.empty())
+      {
+        if (!file_exists(resolve_input(p.chamber_scene)))
+          throw InputError("entry 'Patch/Chamber scene' = '" + p.chamber_scene +
+                           "': no such file (and 'Chamber record' is empty)");
+      }
+    else if (!file_exists(p.chamber_record))
+      throw InputError("entry 'Patch/Chamber record' = '" + p.chamber_record + "': no such file");
+    return p;
+  }
+
+  TargetMaterial isotropic_counterpart(const TargetMaterial &m)
+  {
+    TargetMaterial iso = m;
+    if (m.law != HardeningLaw::armstrong_frederick)
+      return iso;
+    iso.name                 = m.name + " (isotropic counterpart)";
+    iso.kinematic_modulus_Pa = 0;
+    iso.dynamic_recovery     = 0;
+    if (m.dynamic_recovery > 0)
+      {
+        iso.law                = HardeningLaw::voce;
+        iso.voce_saturation_Pa = m.voce_saturation_Pa + m.kinematic_modulus_Pa / m.dynamic_recovery;
+        if (!(m.voce_saturation_Pa > 0))
+          iso.voce_rate = m.dynamic_recovery;
+      }
+    else
+      {
+        iso.law                  = HardeningLaw::voce;
+        iso.hardening_modulus_Pa = m.hardening_modulus_Pa + m.kinematic_modulus_Pa;
+      }
+    return iso;
+  }
+} // namespace usp::coupling::patch

@@ -1,0 +1,508 @@
+// `usp patch` (docs/theory_patch.md): the sequence of recorded impacts on a
+// square patch, the 3D multi-impact model (patch_model.h) against the
+// pipeline's average of single-impact profiles (impact_model.h).
+//
+// With L the side of the averaging square P and S = L + 2 w the side of
+// the impact square (impacts land up to w beyond P, so that P sees the
+// prints of its neighbours as the interior of a peened surface does):
+//   patch profile after k impacts   <sigma>_P,k(z) = (1/L^2) int_P sigma(x, y, z) dA   (3D model),
+//   pipeline's average              <sigma>_k(z)   = (1/k) sum_{i<=k} s_i(z),
+//     s_i the axisymmetric model's residual sigma_rr averaged over the print
+//     disc at V_i (docs/theory_pipeline.md: the part is assumed to see the
+//     impact average everywhere, whatever the coverage),
+//   print-disc superposition       <sigma>^sup_k(z) = (1/L^2) sum_{i<=k} |D_i cap P| s_i(z),
+//     D_i print i's disc: the single-impact fields superposed, counting only
+//     their part inside the print (the stress outside a print is left out),
+//   painted coverage C_k: the share of P inside at least one print disc.
+#include "coupling/patch/patch_run.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "common/errors.h"
+#include "common/hdf5_file.h"
+#include "common/run_folder.h"
+#include "coupling/chamber_stage.h"
+#include "coupling/sample_maps.h"
+#include "impact_fe/impact_model.h"
+
+namespace usp::coupling::patch
+{
+  using namespace impact_fe;
+  using namespace impact_fe::patch;
+
+  std::string fixed(double x)
+  {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.6g", x);
+    return buf;
+  }
+
+  namespace
+  {
+    // Area of the disc (centre c, radius r) inside the square |x|, |y| <= h:
+    // a 64 x 64 midpoint rule over the disc's box (only for the
+    // superposition estimate; relative error ~1e-3).
+    double disc_in_square(double cx, double cy, double r, double h)
+    {
+      if (!(r > 0))
+        return 0;
+      const int n    = 64;
+      const double d = 2 * r / n;
+      int inside     = 0;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+          {
+            const double x = cx - r + (i + 0.5) * d, y = cy - r + (j + 0.5) * d;
+            if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r && std::abs(x) <= h && std::abs(y) <= h)
+              ++inside;
+          }
+      return inside * d * d;
+    }
+  } // namespace
+
+  Sequence read_sequence(const std::string &path, Placement placement, double side, std::uint64_t seed)
+  {
+    H5Reader r(path);
+    Sequence s;
+    const std::pair<const char *, std::vector<double> *> sets[] = {{"impacts/time", &s.time_s},
+                                                                   {"impacts/x", &s.x_m},
+                                                                   {"impacts/y", &s.y_m},
+                                                                   {"impacts/normal_velocity",
+                                                                    &s.normal_velocity_m_s},
+                                                                   {"impacts/angle", &s.angle_deg}};
+    for (const auto &[name, target] : sets)
+      {
+        if (!r.has(name))
+          throw InputError("'" + path + "' has no dataset '" + name + "': not an impacts.h5 of usp chamber");
+        *target = r.read(name);
+        if (target->size() != s.time_s.size())
+          throw InputError("'" + path + "': dataset '" + name + "' has another length than impacts/time");
+      }
+    const double Ls = r.has_attribute("chamber_length_m") ? r.attribute_double("chamber_length_m") : 0;
+    const double Ws = r.has_attribute("chamber_width_m") ? r.attribute_double("chamber_width_m") : 0;
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    double ox = 0, oy = 0;
+    if (placement == Placement::modulo)
+      {
+        ox = uni(rng) * side;
+        oy = uni(rng) * side;
+      }
+    else
+      {
+        if (!(Ls > side && Ws > side))
+          throw InputError("'" + path + "': the sample (" + fixed(Ls) + " x " + fixed(Ws) +
+                           " m) is not larger than the impact square (" + fixed(side) +
+                           " m) for 'Placement = sub-square'");
+        ox = uni(rng) * (Ls - side);
+        oy = uni(rng) * (Ws - side);
+      }
+    std::vector<std::size_t> order(s.time_s.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+      order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return s.time_s[a] < s.time_s[b];
+    });
+    Sequence out;
+    for (const std::size_t i : order)
+      {
+        if (!(s.normal_velocity_m_s[i] > 0))
+          continue;
+        double x = 0, y = 0;
+        if (placement == Placement::modulo)
+          {
+            x = std::fmod(s.x_m[i] + ox, side);
+            y = std::fmod(s.y_m[i] + oy, side);
+            x += x < 0 ? side : 0;
+            y += y < 0 ? side : 0;
+          }
+        else
+          {
+            x = s.x_m[i] - ox;
+            y = s.y_m[i] - oy;
+            if (x < 0 || x >= side || y < 0 || y >= side)
+              continue;
+          }
+        out.time_s.push_back(s.time_s[i]);
+        out.x_m.push_back(x - 0.5 * side);
+        out.y_m.push_back(y - 0.5 * side);
+        out.normal_velocity_m_s.push_back(s.normal_velocity_m_s[i]);
+        out.angle_deg.push_back(s.angle_deg[i]);
+      }
+    return out;
+  }
+
+  namespace
+  {
+    // Checkpoint of one 3D sequence NAME (combined | isotropic) in DIR:
+    //   NAME.kK.rankR.state  rank R's model state after K impacts (PatchModel::save_state);
+    //   NAME.sequence        K, what identifies the impacts done (the dofs, (x, y, V) of each), the outcomes
+    //                        and the patch profiles of impacts 1..K.
+    // The sequence file is renamed into place only after every rank has written its state,
+    // and the state of K - 1 is removed only then: a kill at any point leaves a consistent pair.
+    struct Checkpoint
+    {
+      std::string dir, name;
+      std::string state(std::size_t k, unsigned rank) const
+      {
+        return dir + "/" + name + ".k" + std::to_string(k) + ".rank" + std::to_string(rank) + ".state";
+      }
+      std::string sequence() const
+      {
+        return dir + "/" + name + ".sequence";
+      }
+    };
+
+    // What identifies the impacts done: the dofs, then (x, y, V) of each.
+    std::vector<double> sequence_key(const Sequence &seq, std::size_t k, long long dofs)
+    {
+      std::vector<double> key{double(dofs)};
+      for (std::size_t i = 0; i < k; ++i)
+        {
+          key.push_back(seq.x_m[i]);
+          key.push_back(seq.y_m[i]);
+          key.push_back(seq.normal_velocity_m_s[i]);
+        }
+      return key;
+    }
+
+    template <typename T>
+    void put(std::string &out, const T *data, std::size_t count)
+    {
+      out.append(reinterpret_cast<const char *>(data), count * sizeof(T));
+    }
+
+    template <typename T>
+    bool get(const std::string &in, std::size_t &pos, T *data, std::size_t count)
+    {
+      const std::size_t bytes = count * sizeof(T);
+      if (pos + bytes > in.size())
+        return false;
+      std::copy(in.data() + pos, in.data() + pos + bytes, reinterpret_cast<char *>(data));
+      pos += bytes;
+      return true;
+    }
+
+    void write_sequence_file(const Checkpoint &c, const Sequence &seq, const PatchRun &run)
+    {
+      std::string out               = "USPPSEQ1";
+      const std::vector<double> key = sequence_key(seq, run.outcomes.size(), run.dofs);
+      const std::uint64_t nk = key.size(), k = run.outcomes.size();
+      put(out, &nk, 1);
+      put(out, key.data(), key.size());
+      put(out, &k, 1);
+      for (std::size_t i = 0; i < k; ++i)
+        {
+          put(out, &run.outcomes[i], 1);
+          const PatchProfiles &pr = run.profiles[i];
+          const std::uint64_t np  = pr.depth_m.size();
+          put(out, &np, 1);
+          for (const auto *v : {&pr.depth_m, &pr.sigma_xx_Pa, &pr.sigma_yy_Pa, &pr.sigma_zz_Pa, &pr.peeq})
+            put(out, v->data(), np);
+        }
+      write_file_atomic(c.sequence(), out);
+    }
+
+    // Reads the impacts done from a checkpoint of the same sequence (the
+    // same first impacts on the same mesh; the run may plan more of them);
+    // false if none is there.
+    bool read_sequence_file(const Checkpoint &c, const Sequence &seq, std::size_t n, PatchRun &run)
+    {
+      if (!file_exists(c.sequence()))
+        return false;
+      const std::string in = read_file(c.sequence());
+      std::size_t pos      = 8;
+      std::uint64_t nk = 0, k = 0;
+      std::vector<double> stored;
+      bool ok = in.compare(0, 8, "USPPSEQ1") == 0 && get(in, pos, &nk, 1) && nk < (1u << 26);
+      if (ok)
+        {
+          stored.resize(nk);
+          ok = get(in, pos, stored.data(), nk) && get(in, pos, &k, 1);
+        }
+      if (!ok)
+        throw InputError("--restart: " + c.sequence() + " is not a patch checkpoint (or is truncated)");
+      if (k > n)
+        throw InputError("--restart: " + c.sequence() + " holds " + std::to_string(k) +
+                         " impacts, more than this run's " + std::to_string(n) + " (Patch/Maximum impacts)");
+      if (stored != sequence_key(seq, k, run.dofs))
+        throw InputError(
+          "--restart: " + c.sequence() +
+          " was written for another impact sequence or mesh (restart with the parameters, seed and "
+          "chamber record of the run it comes from)");
+      for (std::size_t i = 0; i < k; ++i)
+        {
+          ImpactOutcome o;
+          PatchProfiles pr;
+          std::uint64_t np = 0;
+          ok               = get(in, pos, &o, 1) && get(in, pos, &np, 1) && np < (1u << 24);
+          for (auto *v : {&pr.depth_m, &pr.sigma_xx_Pa, &pr.sigma_yy_Pa, &pr.sigma_zz_Pa, &pr.peeq})
+            {
+              v->resize(ok ? np : 0);
+              ok = ok && get(in, pos, v->data(), np);
+            }
+          if (!ok)
+            throw InputError("--restart: " + c.sequence() + " is truncated");
+          run.outcomes.push_back(o);
+          run.profiles.push_back(pr);
+        }
+      return true;
+    }
+
+    PatchRun run_sequence(const PatchModelParameters &mp,
+                          const Sequence &seq,
+                          std::size_t n,
+                          double v_yield,
+                          const Checkpoint &checkpoint,
+                          const std::string &restart_dir,
+                          const std::function<void(const std::string &)> &log)
+    {
+      PatchRun run;
+      PatchModel model(mp, MPI_COMM_WORLD, log);
+      run.dofs              = model.n_dofs();
+      run.cells             = model.n_cells();
+      run.h                 = model.cell_size();
+      run.B                 = model.block_half_width();
+      const auto key        = sequence_key(seq, n, run.dofs);
+      const unsigned rank   = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+      PatchProfiles current = model.patch_average();
+      if (!restart_dir.empty())
+        {
+          const Checkpoint from{restart_dir + "/checkpoint", checkpoint.name};
+          if (read_sequence_file(from, seq, n, run) && !run.outcomes.empty())
+            {
+              model.load_state(from.state(run.outcomes.size(), rank));
+              current = run.profiles.back();
+              for (const auto &o : run.outcomes)
+                run.wall += o.wall_time_s;
+              log("patch: " + checkpoint.name + ": " + std::to_string(run.outcomes.size()) + " of " +
+                  std::to_string(n) + " impacts taken from " + from.sequence());
+            }
+        }
+      auto save = [&](std::size_t k) {
+        model.save_state(checkpoint.state(k, rank));
+        dealii::Utilities::MPI::sum(0, MPI_COMM_WORLD); // every rank's state is in place
+        if (rank == 0)
+          write_sequence_file(checkpoint, seq, run);
+        dealii::Utilities::MPI::sum(0, MPI_COMM_WORLD);
+        if (k > 0)
+          std::remove(checkpoint.state(k - 1, rank).c_str());
+      };
+      if (!run.outcomes.empty())
+        save(run.outcomes.size()); // the folder of this run holds its own checkpoint
+      for (std::size_t i = run.outcomes.size(); i < n; ++i)
+        {
+          ImpactOutcome o;
+          o.x_m                 = seq.x_m[i];
+          o.y_m                 = seq.y_m[i];
+          o.impact_velocity_m_s = seq.normal_velocity_m_s[i];
+          if (seq.normal_velocity_m_s[i] > v_yield)
+            {
+              log("patch: impact " + std::to_string(i + 1) + " of " + std::to_string(n) + " (" +
+                  mp.base.target.name + ")");
+              o       = model.impact(seq.x_m[i], seq.y_m[i], seq.normal_velocity_m_s[i]);
+              current = model.patch_average();
+            }
+          run.wall += o.wall_time_s;
+          run.outcomes.push_back(o);
+          run.profiles.push_back(current);
+          save(i + 1);
+        }
+      return run;
+    }
+  } // namespace
+
+  PatchStudy run_patch_study(const PatchParameters &p,
+                             RunContext &ctx,
+                             const std::function<void(const std::string &)> &log)
+  {
+    const bool root  = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+    const auto quiet = [](const std::string &) {};
+
+    // 1. The chamber record.
+    std::string record = p.chamber_record;
+    if (record.empty())
+      {
+        record = ctx.folder.path("chamber/impacts.h5");
+        if (root)
+          {
+            dealii::ParameterHandler cprm;
+            cprm.declare_entry("Random seed", "1", dealii::Patterns::Integer(0), "Seed (-).");
+            declare_chamber_parameters(cprm);
+            const std::string scene = resolve_input(p.chamber_scene);
+            parse_parameters(cprm, read_file(scene), scene);
+            dynamics::ChamberParameters cp = parse_chamber_parameters(cprm);
+            cp.seed                        = cprm.get_integer("Random seed");
+            cp.make_plots                  = false;
+            RunFolder chamber_folder(ctx.folder.path("chamber"), true);
+            RunContext sub{chamber_folder, cprm};
+            sub.seed       = cp.seed;
+            sub.provenance = ctx.provenance;
+            log("patch: chamber run from " + scene + " into " + chamber_folder.dir());
+            run_chamber_stage(cp, sub);
+          }
+        MPI_Barrier(MPI_COMM_WORLD);
+      }
+
+    // 2. The reference impact: the record's rms normal velocity.
+    ImpactParameters ip  = p.impact;
+    const double v_yield = johnson_yield_velocity(ip);
+    double v_rms         = 0;
+    {
+      const Sequence all = read_sequence(record, Placement::modulo, 1.0, ctx.seed);
+      std::size_t count  = 0;
+      for (double v : all.normal_velocity_m_s)
+        if (v > v_yield)
+          {
+            v_rms += v * v;
+            ++count;
+          }
+      if (count == 0)
+        throw InputError("'" + record + "': no impact above the yield onset velocity " + fixed(v_yield) +
+                         " m/s");
+      v_rms = std::sqrt(v_rms / count);
+    }
+    const ImpactResult ref = simulate_impact(ip, v_rms, quiet);
+    const double a_ref = 0.5 * ref.print_diameter_m, L = p.patch_size * ref.print_diameter_m,
+                 w = p.impact_margin * a_ref, S = L + 2 * w;
+    log("patch: reference impact at the rms normal velocity " + fixed(v_rms) + " m/s: print diameter " +
+        fixed(ref.print_diameter_m) + " m; averaging square L = " + fixed(L) +
+        " m, impact square S = " + fixed(S) + " m");
+
+    // 3. The sequence, in time order, until the coverage or the count.
+    const Sequence seq = read_sequence(record, p.placement, S, ctx.seed);
+    std::vector<std::vector<double>> single; // print-averaged sigma_rr of each impact
+    std::vector<double> print_d, coverage, sup_area;
+    std::vector<double> depth;
+    std::size_t n = 0;
+    int plastic   = 0;
+    double cov    = 0;
+    for (; n < seq.normal_velocity_m_s.size() && plastic < p.max_impacts && cov < p.target_coverage; ++n)
+      {
+        const double v = seq.normal_velocity_m_s[n];
+        if (v > v_yield)
+          {
+            const ImpactResult r = simulate_impact(ip, v, quiet);
+            single.push_back(r.sigma_rr_print_average_Pa);
+            print_d.push_back(r.print_diameter_m);
+            depth = r.depth_m;
+            ++plastic;
+          }
+        else
+          {
+            single.push_back(std::vector<double>(ip.profile_points, 0.0));
+            print_d.push_back(0);
+          }
+        std::vector<double> xs, ys;
+        for (std::size_t i = 0; i <= n; ++i)
+          {
+            xs.push_back(seq.x_m[i] + 0.5 * L);
+            ys.push_back(seq.y_m[i] + 0.5 * L);
+          }
+        cov = paint_coverage(xs, ys, print_d, L, L, 1, 1, L / 400).back();
+        coverage.push_back(cov);
+        sup_area.push_back(disc_in_square(seq.x_m[n], seq.y_m[n], 0.5 * print_d[n], 0.5 * L));
+      }
+    if (plastic == 0)
+      throw InputError("'" + record + "': no impact above the yield onset velocity on the patch");
+    double d_max = 0;
+    for (double d : print_d)
+      d_max = std::max(d_max, d);
+    log("patch: " + std::to_string(n) + " impacts (" + std::to_string(plastic) +
+        " above the yield onset velocity " + fixed(v_yield) + " m/s), painted coverage " + fixed(cov) +
+        ", largest print " + fixed(d_max) + " m");
+
+    // 4. The 3D runs.
+    PatchModelParameters mp;
+    mp.base                   = ip;
+    mp.patch_size_m           = L;
+    mp.cell_size_m            = a_ref / p.cells_per_contact_radius;
+    mp.fine_half_width_m      = 0.5 * S + 0.5 * d_max + mp.cell_size_m;
+    mp.fine_depth_m           = p.fine_zone_depth * a_ref;
+    mp.block_half_width_m     = p.block_size * a_ref;
+    mp.transition_layers      = p.transition_layers;
+    mp.steps_per_contact_time = p.steps_per_contact_time;
+    mp.linear_tolerance       = p.linear_tolerance;
+    const std::string cdir    = ctx.folder.path("checkpoint");
+    if (root)
+      std::filesystem::create_directories(cdir);
+    dealii::Utilities::MPI::sum(0, MPI_COMM_WORLD);
+    const PatchRun main_run = run_sequence(mp, seq, n, v_yield, {cdir, "combined"}, ctx.restart_dir, log);
+
+    const bool do_iso = p.isotropic_comparison && ip.target.law == HardeningLaw::armstrong_frederick;
+    PatchRun iso_run;
+    std::vector<std::vector<double>> single_iso;
+    ImpactParameters ip_iso = ip;
+    ip_iso.target           = isotropic_counterpart(ip.target);
+    if (do_iso)
+      {
+        for (std::size_t i = 0; i < n; ++i)
+          single_iso.push_back(
+            seq.normal_velocity_m_s[i] > v_yield
+              ? simulate_impact(ip_iso, seq.normal_velocity_m_s[i], quiet).sigma_rr_print_average_Pa
+              : std::vector<double>(ip.profile_points, 0.0));
+        PatchModelParameters mpi = mp;
+        mpi.base.target          = ip_iso.target;
+        iso_run = run_sequence(mpi, seq, n, v_yield, {cdir, "isotropic"}, ctx.restart_dir, log);
+      }
+
+    // 5. References after each impact.
+    const std::size_t np = depth.size();
+    auto references      = [&](const std::vector<std::vector<double>> &s,
+                          std::vector<std::vector<double>> &avg,
+                          std::vector<std::vector<double>> &sup) {
+      std::vector<double> acc(np, 0.0), acc_sup(np, 0.0);
+      for (std::size_t k = 0; k < n; ++k)
+        {
+          for (std::size_t j = 0; j < np; ++j)
+            {
+              acc[j] += s[k][j];
+              acc_sup[j] += sup_area[k] * s[k][j] / (L * L);
+            }
+          std::vector<double> a(np);
+          for (std::size_t j = 0; j < np; ++j)
+            a[j] = acc[j] / (k + 1);
+          avg.push_back(a);
+          sup.push_back(acc_sup);
+        }
+    };
+    std::vector<std::vector<double>> avg, sup, avg_iso, sup_iso;
+    references(single, avg, sup);
+    if (do_iso)
+      references(single_iso, avg_iso, sup_iso);
+
+    PatchStudy s;
+    s.record                     = record;
+    s.impact                     = ip;
+    s.impact_isotropic           = ip_iso;
+    s.v_rms                      = v_rms;
+    s.v_yield                    = v_yield;
+    s.reference_print_diameter_m = ref.print_diameter_m;
+    s.L                          = L;
+    s.S                          = S;
+    s.sequence                   = seq;
+    s.n                          = n;
+    s.plastic                    = plastic;
+    s.coverage                   = cov;
+    s.isotropic                  = do_iso;
+    s.depth_m                    = depth;
+    s.print_diameter_m           = print_d;
+    s.coverage_after_impact      = coverage;
+    s.single                     = single;
+    s.average                    = avg;
+    s.superposition              = sup;
+    s.single_isotropic           = single_iso;
+    s.average_isotropic          = avg_iso;
+    s.superposition_isotropic    = sup_iso;
+    s.combined                   = main_run;
+    s.isotropic_run              = iso_run;
+    return s;
+  }
+} // namespace usp::coupling::patch
