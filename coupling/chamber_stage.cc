@@ -228,6 +228,15 @@ namespace usp::coupling
                         "5e-5",
                         Double(1e-7, 1e-2),
                         "Pixel of the coverage map of the sample, m (1e-7 to 0.01).");
+      prm.declare_entry(
+        "Yield onset speed",
+        "0.03",
+        Double(0, 100),
+        "Normal speed below which a sample contact stays elastic (Johnson's yield onset, "
+        "1/2 rho V^2 = 26 Y^5 / E*^4: about 0.03-0.06 m/s for 3 mm steel shot on aluminium "
+        "alloys), m/s (0 to 100; 0: every contact is an impact). Such contacts leave no dent: "
+        "they are resting or chattering shot, counted apart (impacts.h5 chattering/*, "
+        "summary.json chattering_contacts) and left out of the impacts and their statistics.");
     }
     {
       Section s(prm, "Output");
@@ -340,6 +349,7 @@ namespace usp::coupling
       Section s(prm, "Coverage");
       p.sample_dynamic_hardness = prm.get_double("Dynamic hardness");
       p.coverage_resolution     = prm.get_double("Pixel size");
+      p.yield_onset_speed       = prm.get_double("Yield onset speed");
     }
     {
       Section s(prm, "Output");
@@ -624,6 +634,9 @@ namespace usp::coupling
     for (const auto &s : series)
       h5.create_series(s[0], s[1], s[2]);
     h5.create_series("impacts/shot", "1", "id of the ball", true);
+    h5.create_series("chattering/time", "s", "time of a sample contact below 'Coverage/Yield onset speed' (no dent)");
+    h5.create_series("chattering/shot", "1", "id of the ball of that contact", true);
+    h5.create_series("chattering/normal_velocity", "m/s", "its normal velocity Vz (> 0)");
     if (prm.record_all_events)
       {
         sim->set_record_events(true);
@@ -653,7 +666,14 @@ namespace usp::coupling
       const auto &imp = sim->impacts();
       for (; drained < imp.size(); ++drained)
         {
-          const auto &i         = imp[drained];
+          const auto &i = imp[drained];
+          if (i.normal_velocity < prm.yield_onset_speed)
+            {
+              h5.append("chattering/time", i.time);
+              h5.append("chattering/shot", static_cast<std::int64_t>(i.shot));
+              h5.append("chattering/normal_velocity", i.normal_velocity);
+              continue;
+            }
           const double values[] = {i.time,
                                    i.x,
                                    i.y,
@@ -738,8 +758,64 @@ namespace usp::coupling
     window_prm.end_time                    = std::max(prm.warm_up_time, simulated_end);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-    result.impacts           = sim->impacts();
+    // Resting and chattering contacts (below the yield onset: no dent) apart.
+    std::size_t chattering = 0;
+    std::map<std::uint32_t, std::size_t> chatter_per_shot;
+    for (const auto &i : sim->impacts())
+      if (i.normal_velocity < prm.yield_onset_speed)
+        {
+          ++chattering;
+          ++chatter_per_shot[i.shot];
+        }
+      else
+        result.impacts.push_back(i);
+    const std::size_t sample_contacts = sim->impacts().size();
+    const double chattering_share = sample_contacts > 0 ? double(chattering) / sample_contacts : 0.0;
+    if (chattering_share > 0.1)
+      {
+        const auto busiest = std::max_element(chatter_per_shot.begin(),
+                                              chatter_per_shot.end(),
+                                              [](const auto &a, const auto &b) { return a.second < b.second; });
+        folder.log("chamber: warning: " + fmt(100 * chattering_share) + " % of the sample contacts (" +
+                   std::to_string(chattering) + " of " + std::to_string(sample_contacts) +
+                   ") are slower than the yield onset 'Coverage/Yield onset speed' = " + fmt(prm.yield_onset_speed) +
+                   " m/s: resting or chattering shot, not dents (shot " + std::to_string(busiest->first) + ": " +
+                   std::to_string(busiest->second) + " of them); counted apart, not in the impacts");
+      }
     result.statistics        = dynamics::compute_statistics(result.impacts, window_prm);
+
+    // Steady state: the mean normal impact velocity of the last quarter of
+    // the statistics window against the previous quarter; growth above 10 %
+    // and above 3 standard errors means the chamber is still heating up.
+    double growth = 0, growth_sigma = 0;
+    bool steady   = true;
+    {
+      const double w0 = prm.warm_up_time, w1 = window_prm.end_time, q = (w1 - w0) / 4;
+      double sum[2] = {0, 0}, sq[2] = {0, 0};
+      std::size_t n[2] = {0, 0};
+      for (const auto &i : result.impacts)
+        {
+          const int k = i.time >= w0 + 3 * q ? 1 : i.time >= w0 + 2 * q ? 0 : -1;
+          if (k < 0)
+            continue;
+          sum[k] += i.normal_velocity;
+          sq[k] += i.normal_velocity * i.normal_velocity;
+          ++n[k];
+        }
+      if (n[0] >= 30 && n[1] >= 30)
+        {
+          const double m0 = sum[0] / n[0], m1 = sum[1] / n[1];
+          const double v0 = std::max(0.0, sq[0] / n[0] - m0 * m0), v1 = std::max(0.0, sq[1] / n[1] - m1 * m1);
+          growth       = m1 / m0 - 1;
+          growth_sigma = std::sqrt(v0 / n[0] + v1 / n[1]) / m0;
+          steady       = !(growth > 0.1 && growth > 3 * growth_sigma);
+        }
+      if (!steady)
+        folder.log("chamber: warning: no steady state: the mean normal impact velocity of the last quarter of the "
+                   "statistics window is " + fmt(100 * growth) + " % (+- " + fmt(100 * growth_sigma) +
+                   " %) above that of the quarter before; the impact statistics depend on the run's length "
+                   "(energy input exceeds the dissipation: check the restitution)");
+    }
     result.counts            = sim->counts();
     result.balance           = sim->balance();
     result.wall_seconds      = wall;
@@ -793,6 +869,9 @@ namespace usp::coupling
     h5.set_attribute("warm_up_time_s", prm.warm_up_time);
     h5.set_attribute("end_time_s", simulated_end);
     h5.set_attribute("requested_end_time_s", prm.end_time);
+    // What made these trajectories (check_chamber_restart's lines): a reuser
+    // of this file (the pipeline on --restart) can compare it.
+    h5.set_attribute("trajectory_fingerprint", chamber_fingerprint(prm));
     h5.close();
 
     JsonObject j;
@@ -826,7 +905,13 @@ namespace usp::coupling
       .add("simulated_time_s", simulated_end)
       .add("end_time_s", prm.end_time)
       .add("statistics_window_s", window)
-      .add("complete", stop == dynamics::StopReason::none);
+      .add("complete", stop == dynamics::StopReason::none)
+      .add("chattering_contacts", static_cast<std::int64_t>(chattering))
+      .add("chattering_share", chattering_share)
+      .add("yield_onset_speed_m_s", prm.yield_onset_speed)
+      .add("steady_state", steady)
+      .add("mean_normal_velocity_growth", growth)
+      .add("mean_normal_velocity_growth_std", growth_sigma);
     if (stop == dynamics::StopReason::wall_time || stop == dynamics::StopReason::events)
       j.add("budget_exhausted", dynamics::stop_reason_name(stop)).add("stop_message", sim->stop_message());
     if (stop == dynamics::StopReason::stall)

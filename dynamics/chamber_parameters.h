@@ -102,6 +102,9 @@ namespace usp::dynamics
     // Dent law for the coverage (statistics.h).
     double sample_dynamic_hardness = 1.5e9; // Pa
     double coverage_resolution     = 50e-6; // m, pixel size of the coverage map
+    // Sample contacts slower than this (normal speed, m/s) stay elastic: no
+    // dent; `usp chamber` counts them apart as resting/chattering contacts.
+    double yield_onset_speed = 0.03;
 
     // Outputs of `usp chamber` (read by coupling/chamber_stage.cc only).
     bool make_plots            = true;

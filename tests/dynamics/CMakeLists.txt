@@ -20,23 +20,23 @@ if(TARGET usp)
   set_tests_properties(regression.chamber_event_record PROPERTIES LABELS regression TIMEOUT 300)
 endif()
 
-if(TARGET usp)
-  # Budgets and the stall guard through `usp chamber` (check_budget.py).
-  add_test(NAME regression.chamber_budget
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_budget.py $<TARGET_FILE:usp>
-      ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm ${CMAKE_CURRENT_BINARY_DIR}/regression)
-  set_tests_properties(regression.chamber_budget PROPERTIES LABELS regression TIMEOUT 300)
-endif()
-
-if(TARGET usp)
-  # --restart refuses other seeds, amplitudes, restitution, an End time before
-  # the checkpoint, a missing folder and a corrupted checkpoint, and changes
-  # nothing in the folder then (check_restart_provenance.py).
-  add_test(NAME regression.chamber_restart_provenance
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_restart_provenance.py $<TARGET_FILE:usp>
-      ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm ${CMAKE_CURRENT_BINARY_DIR}/regression)
-  set_tests_properties(regression.chamber_restart_provenance PROPERTIES LABELS regression TIMEOUT 300)
-endif()
+# Checks of `usp chamber` by a script: python3 SCRIPT USP test_small.prm WORKDIR.
+function(usp_chamber_script_test name script)
+  if(TARGET usp)
+    add_test(NAME regression.${name}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE:usp>
+        ${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm ${CMAKE_CURRENT_BINARY_DIR}/regression)
+    set_tests_properties(regression.${name} PROPERTIES LABELS regression TIMEOUT 300)
+  endif()
+endfunction()
+# Budgets and the stall guard.
+usp_chamber_script_test(chamber_budget check_budget.py)
+# --restart refuses other seeds, amplitudes, restitution, an End time before
+# the checkpoint, a missing folder and a corrupted checkpoint, and changes
+# nothing in the folder then.
+usp_chamber_script_test(chamber_restart_provenance check_restart_provenance.py)
+# Chattering contacts counted apart, runs without a steady state flagged.
+usp_chamber_script_test(chamber_warnings check_chamber_warnings.py)
 
 # Portable random numbers: no std:: distribution (their draws differ between
 # standard libraries) in dynamics/ or the chamber stage; uniform01 and
