@@ -30,6 +30,7 @@
 #include "common/run_folder.h"
 #include "coupling/chamber_stage.h"
 #include "coupling/sample_maps.h"
+#include "dynamics/simulation.h"
 #include "impact_fe/impact_model.h"
 
 namespace usp::coupling::patch
@@ -87,8 +88,9 @@ namespace usp::coupling::patch
       }
     const double Ls = r.has_attribute("chamber_length_m") ? r.attribute_double("chamber_length_m") : 0;
     const double Ws = r.has_attribute("chamber_width_m") ? r.attribute_double("chamber_width_m") : 0;
+    // The portable draw (the same on every standard library, issue 21.8).
     std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    const auto uni = [](std::mt19937_64 &g) { return dynamics::uniform01(g); };
     double ox = 0, oy = 0;
     if (placement == Placement::modulo)
       {

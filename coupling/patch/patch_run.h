@@ -26,7 +26,9 @@ namespace usp::coupling::patch
   /// Reads impacts.h5 (datasets impacts/time, x, y, normal_velocity, angle;
   /// root attributes chamber_length_m, chamber_width_m) and maps its points
   /// into the square of side S: modulo, shifted by a seeded offset, or the
-  /// points inside a seeded random sub-square. Throws InputError.
+  /// points inside a seeded random sub-square: the offset (ox, oy) is
+  /// (u1, u2) x S, resp. x (sample side - S), u1, u2 the first two
+  /// dynamics::uniform01 draws of std::mt19937_64(seed). Throws InputError.
   Sequence read_sequence(const std::string &impacts_h5, Placement placement, double side, std::uint64_t seed);
 
   /// One 3D run of the sequence: per impact the outcome and the patch profiles.

@@ -7,13 +7,22 @@
 # Usage: check_patch_restart.sh USP SCENE_DIR OUT
 set -u
 usp=$1 scenes=$2 out=$3
+# A cheap patch that shows the property (issue 18.5): the smallest block the
+# default square allows, 5 steps per contact time, 2 cells per contact
+# radius; the in-process chamber runs once (the uninterrupted run), the
+# others read its record. (A smaller square, 0.5 print diameters, is not
+# cheaper: the second print leaves its fine zone and GMRES needs 3x the
+# iterations.)
 args=(--set "Patch/Cells per contact radius=2" --set "Patch/Isotropic comparison=false"
-      --set "Patch/Steps per contact time=10" --set "Patch/Block size=12" --set "Patch/Plots=false"
-      --set "Impact/Mesh/Cells per contact radius=4" --set "Impact/Mesh/Finite element degree=1"
-      --set "Patch/Chamber scene=$scenes/test_small.prm" --set "Patch/Maximum impacts=2" --quiet)
+      --set "Patch/Block size=8"
+      --set "Patch/Steps per contact time=5" --set "Patch/Plots=false"
+      --set "Impact/Mesh/Cells per contact radius=3" --set "Impact/Mesh/Finite element degree=1"
+      --set "Patch/Maximum impacts=2" --quiet)
 fail() { echo "FAIL: $*"; exit 1; }
 rm -rf "$out"; mkdir -p "$out"
-"$usp" patch "${args[@]}" -o "$out/whole" || fail "the uninterrupted run failed"
+"$usp" patch "${args[@]}" --set "Patch/Chamber scene=$scenes/test_small.prm" -o "$out/whole" \
+  || fail "the uninterrupted run failed"
+args+=(--set "Patch/Chamber record=$out/whole/chamber/impacts.h5")
 
 "$usp" patch "${args[@]}" -o "$out/killed" &
 pid=$!

@@ -4,6 +4,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <cmath>
+#include <random>
 #include <cstdio>
 #include <gtest/gtest.h>
 #include <utility>
@@ -12,6 +13,7 @@
 #include "common/hdf5_file.h"
 #include "common/parameters.h"
 #include "coupling/pipeline.h"
+#include "dynamics/simulation.h"
 #include "impact_fe/impact_model.h"
 #include "impact_fe/j2_plasticity.h"
 #include "coupling/patch/patch_parameters.h"
@@ -136,7 +138,11 @@ TEST(ImpactPatch, SecondImpactAtSamePointDoesLessPlasticWork)
   const ImpactParameters ip = impact_parameters();
   const double v            = 3.0;
   const double a            = 0.5 * simulate_impact(ip, v).print_diameter_m;
-  PatchModel model(model_parameters(ip, a, 3), MPI_COMM_WORLD);
+  // the cheapest patch that shows it (issue 18.5): 2 cells/a, block 12a,
+  // 10 steps per contact time (the restart test's mesh)
+  PatchModelParameters mp   = model_parameters(ip, a, 2, 12);
+  mp.steps_per_contact_time = 10;
+  PatchModel model(mp, MPI_COMM_WORLD);
   const ImpactOutcome o1 = model.impact(0, 0, v);
   const ImpactOutcome o2 = model.impact(0, 0, v);
   std::printf(
@@ -272,6 +278,27 @@ TEST(ImpactPatch, SequenceMappingAndBadInput)
       EXPECT_GE(s.y_m[i], -0.5 * S);
       EXPECT_LT(s.y_m[i], 0.5 * S);
     }
+  // the offset is the portable draw (dynamics::uniform01, issue 21.8): with
+  // std::uniform_real_distribution (libstdc++) seed 1's offsets differ in
+  // the last bit
+  // (one impact at the origin, so that the mapped point is the offset itself)
+  {
+    const std::string origin = "test_patch_origin.h5";
+    {
+      usp::H5Writer h5(origin);
+      for (const char *name : {"impacts/time", "impacts/x", "impacts/y", "impacts/angle"})
+        h5.write(name, std::vector<double>{0.0}, "1", "-");
+      h5.write("impacts/normal_velocity", std::vector<double>{2.0}, "m/s", "v");
+      h5.close();
+    }
+    const Sequence one = read_sequence(origin, Placement::modulo, S, 1);
+    std::mt19937_64 rng(1);
+    const double ox = usp::dynamics::uniform01(rng) * S, oy = usp::dynamics::uniform01(rng) * S;
+    ASSERT_EQ(one.x_m.size(), 1u);
+    EXPECT_EQ(one.x_m[0], std::fmod(ox, S) - 0.5 * S);
+    EXPECT_EQ(one.y_m[0], std::fmod(oy, S) - 0.5 * S);
+    std::remove(origin.c_str());
+  }
   // the same seed, the same mapping; another seed, another offset
   const Sequence s2 = read_sequence(path, Placement::modulo, S, 7),
                  s3 = read_sequence(path, Placement::modulo, S, 8);
