@@ -1,5 +1,19 @@
-# usp_coupling: the stages' glue (parameters, outputs) and the pipeline.
-add_library(usp_coupling chamber_stage.cc pipeline.cc sample_maps.cc oblique_impacts.cc)
+# usp_coupling: the stages' glue (parameters, outputs) and the pipeline, one
+# file per stage (docs/architecture.md).
+add_library(usp_coupling
+  chamber_stage.cc
+  pipeline.cc
+  pipeline_parameters.cc
+  impact_distribution.cc
+  node_runner.cc
+  velocity_nodes.cc
+  model_checks.cc
+  two_way_coupling.cc
+  impact_average.cc
+  error_budget.cc
+  pipeline_records.cc
+  sample_maps.cc
+  oblique_impacts.cc)
 target_link_libraries(usp_coupling PUBLIC usp_dynamics usp_impact_fe usp_impact_3d usp_prm usp_common)
 target_include_directories(usp_coupling PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(usp_coupling PRIVATE USP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

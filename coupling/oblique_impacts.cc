@@ -11,6 +11,7 @@
 #include "common/errors.h"
 #include "common/hdf5_file.h"
 #include "common/run_folder.h"
+#include "coupling/node_runner.h"
 #include "coupling/node_store.h"
 #include "impact_fe/three_d/angle_criterion.h"
 #include "impact_fe/three_d/impact_3d.h"
@@ -330,5 +331,44 @@ namespace usp::coupling
             c.below_threshold_error += s * s * d_threshold / n_all;
           }
     return c;
+  }
+
+  ObliqueCorrection oblique_stage(const ObliqueParameters &op,
+                                  const impact_fe::ImpactParameters &ip,
+                                  const ImpactRecord &record,
+                                  bool print_average,
+                                  double scale,
+                                  usp::RunContext &ctx)
+  {
+    RunFolder &folder = ctx.folder;
+    const ObliqueCorrection oblique =
+      compute_oblique_correction(op,
+                                 ip,
+                                 record,
+                                 print_average,
+                                 scale,
+                                 impact_fingerprint(ip) + " oblique " + std::to_string(op.friction_coefficient) + ' ' +
+                                   std::to_string(op.cells_per_contact_radius) + ' ' +
+                                   std::to_string(op.finite_element_degree) + ' ' +
+                                   std::to_string(op.transition_layers),
+                                 folder.path("nodes_3d"),
+                                 ctx.restart_dir.empty() ? "" : ctx.restart_dir + "/nodes_3d",
+                                 [&folder](const std::string &l) { folder.log(l); });
+    char line[400];
+    std::snprintf(line,
+                  sizeof(line),
+                  "pipeline: %zu impacts axisymmetric, %zu in 3D (incidence above %.1f deg, %s): %d 3D runs "
+                  "(%d reused), change of the averaged profile %.2f %%, estimated error of the impacts "
+                  "left axisymmetric %.2f %%",
+                  oblique.impacts_axisymmetric,
+                  oblique.impacts_three_d,
+                  op.threshold_angle_deg,
+                  op.three_d ? "Oblique impacts/Model = criterion" : "3D off",
+                  oblique.runs_computed,
+                  oblique.runs_reused,
+                  100 * oblique.change_relative,
+                  100 * oblique.below_threshold_error);
+    folder.log(line);
+    return oblique;
   }
 } // namespace usp::coupling

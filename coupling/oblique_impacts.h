@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "common/parameters.h"
 #include "coupling/sample_maps.h"
 #include "impact_fe/impact_parameters.h"
 
@@ -93,4 +94,14 @@ namespace usp::coupling
                                                const std::string &node_dir,
                                                const std::string &restart_dir,
                                                const std::function<void(const std::string &)> &log);
+
+  /// The pipeline's oblique stage: compute_oblique_correction with the 3D
+  /// node files in ctx.folder/nodes_3d (reused from the restart folder when
+  /// their key matches) and one log line of the counts and the change.
+  ObliqueCorrection oblique_stage(const ObliqueParameters &op,
+                                  const impact_fe::ImpactParameters &ip,
+                                  const ImpactRecord &record,
+                                  bool print_average,
+                                  double scale,
+                                  usp::RunContext &ctx);
 } // namespace usp::coupling

@@ -30,15 +30,27 @@
 namespace usp::coupling
 {
   /// Scalar measures of a residual stress depth profile sigma(z) (Pa) on an
-  /// increasing depth grid z (m, 0 = surface).
+  /// increasing depth grid z (m, 0 = surface). A profile whose most
+  /// compressive value is above -ROUND_OFF_PA (e.g. 1e-6 of the yield stress:
+  /// the round-off of a purely elastic impact) has no compressive layer:
+  /// every measure is 0. A compressive layer that does not end above the
+  /// grid's last depth reports that depth with compressive_depth_at_grid_end
+  /// set: the true depth is larger (a deeper Impact/Output/Profile depth).
   struct ProfileMetrics
   {
     double peak_stress_Pa           = 0; // most compressive value (negative), 0 if none
     double depth_of_peak_m          = 0;
     double compressive_depth_m      = 0; // first zero crossing below the peak (grid end if none)
     double compressive_integral_N_m = 0; // integral of min(sigma, 0) dz, Pa m
+    bool compressive_depth_at_grid_end = false; // no zero crossing: a lower bound
   };
-  ProfileMetrics profile_metrics(const std::vector<double> &z, const std::vector<double> &sigma);
+  ProfileMetrics profile_metrics(const std::vector<double> &z, const std::vector<double> &sigma, double round_off_Pa = 0);
+
+  /// The round-off stress of the impact model for yield stress Y (Pa): 1e-6 Y.
+  inline double round_off_stress(double yield_stress_Pa)
+  {
+    return 1e-6 * yield_stress_Pa;
+  }
 
   /// Interpolation weights of the hat functions of the (increasing) nodes at
   /// velocity v: returns (k, lambda) with sigma(v) = (1-lambda) s_k + lambda s_{k+1};

@@ -1,6 +1,12 @@
 // Maps over the sample; the model is in sample_maps.h.
 #include "coupling/sample_maps.h"
 
+#include "common/run_folder.h"
+#include "coupling/impact_distribution.h"
+#include "coupling/oblique_impacts.h"
+#include "coupling/pipeline_parameters.h"
+#include "coupling/velocity_nodes.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -224,5 +230,52 @@ namespace usp::coupling
     var /= std::max<std::size_t>(1, v.size() - 1);
     h.coefficient_of_variation = mean != 0 ? std::sqrt(var) / std::abs(mean) : 0;
     return h;
+  }
+
+  SampleMaps map_the_sample(const ImpactDistribution &d,
+                            const VelocityNodes &nodes,
+                            const ObliqueCorrection &oblique,
+                            const PipelineParameters &pp,
+                            std::uint64_t seed,
+                            RunFolder &folder)
+  {
+    NodeTable table{nodes.velocity, {}, {}, nodes.result.front().depth_m, {}};
+    for (std::size_t k = 0; k < nodes.result.size(); ++k)
+      {
+        table.sigma.push_back(nodes.profile(k));
+        table.print_diameter.push_back(nodes.result[k].print_diameter_m);
+      }
+    const ImpactRecord &record = d.record;
+    if (oblique.impacts_three_d > 0)
+      table.add_change = [&](std::size_t i, double w, std::vector<double> &profile) {
+        oblique.add_change(record.normal_velocity[i], record.angle_deg[i], w, profile);
+      };
+    const SampleMaps maps = compute_sample_maps(record,
+                                                d.sample_length_m,
+                                                d.sample_width_m,
+                                                d.duration_s,
+                                                pp.map_cell_size,
+                                                table,
+                                                pp.minimum_impacts_per_cell,
+                                                pp.target_coverage,
+                                                std::min(pp.bootstrap_samples, 50),
+                                                seed);
+    const int flagged = std::accumulate(maps.too_few.begin(), maps.too_few.end(), 0);
+    char line[300];
+    std::snprintf(line,
+                  sizeof(line),
+                  "maps: coverage of the sample %.4f painted from the impact points (pixels of %.1f um); "
+                  "Avrami's law %.4f over the whole sample, %.4f cell by cell",
+                  maps.painted_coverage_total,
+                  maps.pixel_size * 1e6,
+                  maps.avrami_coverage_total,
+                  std::accumulate(maps.coverage.begin(), maps.coverage.end(), 0.0) / maps.coverage.size());
+    folder.log(line);
+    if (flagged > 0)
+      folder.log("warning: " + std::to_string(flagged) + " of " + std::to_string(maps.too_few.size()) +
+                 " map cells hold fewer than " + std::to_string(pp.minimum_impacts_per_cell) +
+                 " impacts: their statistics are noise-dominated (a larger Pipeline/Maps/Cell size or a "
+                 "longer run)");
+    return maps;
   }
 } // namespace usp::coupling

@@ -106,4 +106,26 @@ namespace usp::coupling
     double max = 0, min = 0, max_over_min = 0, coefficient_of_variation = 0;
   };
   Heterogeneity heterogeneity(const std::vector<double> &map, const std::vector<double> &impacts);
+
+  struct ImpactDistribution;
+  struct VelocityNodes;
+  struct ObliqueCorrection;
+  struct PipelineParameters;
+} // namespace usp::coupling
+namespace usp
+{
+  class RunFolder;
+}
+namespace usp::coupling
+{
+  /// The pipeline's map stage: the maps of D's impacts over its own sample
+  /// (length x width) and window, with the node profiles (and the oblique
+  /// impacts' 3D change), cells of Pipeline/Maps/Cell size; logs the
+  /// coverage and warns of cells with too few impacts.
+  SampleMaps map_the_sample(const ImpactDistribution &d,
+                            const VelocityNodes &nodes,
+                            const ObliqueCorrection &oblique,
+                            const PipelineParameters &pp,
+                            std::uint64_t seed,
+                            usp::RunFolder &folder);
 } // namespace usp::coupling

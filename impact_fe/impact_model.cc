@@ -1422,6 +1422,7 @@ namespace usp::impact_fe
     struct Peak
     {
       double stress, depth, compressive_depth;
+      bool at_profile_end; // no zero crossing below the peak: a lower bound
     };
     const auto peak_of = [&](const std::vector<double> &s) {
       const std::vector<double> &z = res.depth_m;
@@ -1429,7 +1430,11 @@ namespace usp::impact_fe
       for (std::size_t i = 0; i < z.size(); ++i)
         if (s[i] < s[imin])
           imin = i;
-      Peak pk{s[imin], z[imin], z.back()};
+      // Round-off (a purely elastic impact leaves |sigma| ~ 1e-11 Pa) is no
+      // compressive layer: below 1e-6 of the yield stress, no peak, no depth.
+      if (s[imin] > -1e-6 * p.target.initial_yield_stress())
+        return Peak{0, 0, 0, false};
+      Peak pk{s[imin], z[imin], z.back(), true};
       if (imin > 0 && imin + 1 < z.size())
         {
           const double a = s[imin - 1], b = s[imin], c = s[imin + 1], curvature = a - 2 * b + c;
@@ -1444,6 +1449,7 @@ namespace usp::impact_fe
         if (s[i] < 0 && s[i + 1] >= 0)
           {
             pk.compressive_depth = z[i] + (z[i + 1] - z[i]) * s[i] / (s[i] - s[i + 1]);
+            pk.at_profile_end    = false;
             break;
           }
       return pk;
@@ -1452,6 +1458,7 @@ namespace usp::impact_fe
     res.peak_residual_stress_Pa        = average.stress;
     res.depth_of_peak_m                = average.depth;
     res.compressive_depth_m            = average.compressive_depth;
+    res.compressive_depth_at_profile_end = average.at_profile_end;
     res.peak_centre_residual_stress_Pa = centre.stress;
     res.depth_of_peak_centre_m         = centre.depth;
     res.compressive_depth_centre_m     = centre.compressive_depth;

@@ -21,6 +21,9 @@ namespace usp::impact_fe
            plastic_work_J = 0, elastic_energy_J = 0, wall_time_s = 0;
     int time_steps = 0, newton_iterations = 0, dofs = 0;
     bool converged = false;
+    // compressive_depth_m is the profile's last depth (no zero crossing below
+    // the peak): the true depth is larger (a deeper Output/Profile depth).
+    bool compressive_depth_at_profile_end = false;
     std::vector<double> depth_m;            // profile depth grid (0 = surface)
     std::vector<double> sigma_rr_centre_Pa; // = sigma_tt on the axis, residual
     std::vector<double> sigma_zz_centre_Pa;

@@ -1,4 +1,5 @@
 usp_add_gtest(test_pipeline_math unit SOURCES test_pipeline_math.cc LIBS usp_coupling)
+usp_add_gtest(test_stages unit SOURCES test_stages.cc LIBS usp_coupling)
 
 # End to end: a small scene through every stage, then the average is
 # recomputed independently from what pipeline.h5 holds.
@@ -66,3 +67,10 @@ add_test(NAME pipeline.oblique
     -DCHECKER=$<TARGET_FILE:check_pipeline_average> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/oblique
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_oblique.cmake)
 set_tests_properties(pipeline.oblique PROPERTIES LABELS pipeline TIMEOUT 1200)
+
+# Pipeline/Impacts file: the record's own window, sample and shot; another shot refused.
+add_test(NAME pipeline.impacts_file
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/impacts_file
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_impacts_file.cmake)
+set_tests_properties(pipeline.impacts_file PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)

@@ -1,0 +1,230 @@
+// The pipeline's stages, each on its own: the impact distribution read from
+// a file (its own window, sample and shot; non-finite rows refused), the
+// node files (named datasets, fingerprint), the error budget, the initial
+// nodes and the portable bootstrap draws.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <random>
+
+#include "common/errors.h"
+#include "common/hdf5_file.h"
+#include "coupling/error_budget.h"
+#include "coupling/impact_average.h"
+#include "coupling/impact_distribution.h"
+#include "coupling/node_runner.h"
+#include "coupling/pipeline.h"
+#include "coupling/velocity_nodes.h"
+
+using namespace usp::coupling;
+
+namespace
+{
+  std::string scratch(const std::string &name)
+  {
+    const auto dir = std::filesystem::temp_directory_path() / "usp_test_stages";
+    std::filesystem::create_directories(dir);
+    return (dir / name).string();
+  }
+
+  // An impacts.h5 as `usp chamber` writes it; FINISHED: with the closing
+  // attributes (a killed run's file has only the provenance).
+  void write_impacts(const std::string &path,
+                     const std::vector<double> &v,
+                     bool finished,
+                     const std::vector<double> &t = {})
+  {
+    usp::H5Writer w(path);
+    w.set_attribute("parameters",
+                    std::string("{\"Chamber\": {\"Chamber\": {\"Length\": \"0.05\", \"Width\": \"0.02\"}, "
+                                "\"Shot\": {\"Diameter\": \"0.002\", \"Density\": \"7800\"}, \"Run\": "
+                                "{\"Warm-up time\": \"0.5\"}}, \"Impact\": {\"Shot\": {\"Diameter\": \"0.003\"}}}"));
+    const std::vector<double> zero(v.size(), 0.0);
+    w.write("impacts/normal_velocity", v, "m/s", "normal velocity");
+    w.write("impacts/x", zero, "m", "x");
+    w.write("impacts/y", zero, "m", "y");
+    w.write("impacts/angle", zero, "deg", "angle");
+    if (!t.empty())
+      w.write("impacts/time", t, "s", "time");
+    if (finished)
+      {
+        w.set_attribute("chamber_length_m", 0.085);
+        w.set_attribute("chamber_width_m", 0.036);
+        w.set_attribute("shot_diameter_m", 0.003);
+        w.set_attribute("shot_density_kg_m3", 7800.0);
+        w.set_attribute("warm_up_time_s", 1.0);
+        w.set_attribute("end_time_s", 29.0);
+      }
+    w.close();
+  }
+} // namespace
+
+TEST(ImpactDistribution, CarriesTheRecordsOwnWindowSampleAndShot)
+{
+  const std::string path = scratch("finished.h5");
+  write_impacts(path, {1.0, 2.0, -0.5, 3.0}, true);
+  const ImpactDistribution d = read_impact_file(path);
+  EXPECT_EQ(d.record.size(), 3u); // the receding one is not an impact
+  EXPECT_DOUBLE_EQ(d.duration_s, 28.0);
+  EXPECT_DOUBLE_EQ(d.sample_length_m, 0.085);
+  EXPECT_DOUBLE_EQ(d.sample_width_m, 0.036);
+  EXPECT_DOUBLE_EQ(d.shot_diameter_m, 0.003);
+  EXPECT_FALSE(d.partial);
+  EXPECT_DOUBLE_EQ(d.mean_velocity(), 2.0);
+  EXPECT_DOUBLE_EQ(d.max_velocity(), 3.0);
+  EXPECT_DOUBLE_EQ(d.share_in(1.5, 3.0), 2.0 / 3.0);
+}
+
+TEST(ImpactDistribution, PartialFileCoversUpToItsLastImpact)
+{
+  // A killed run: no closing attributes; the window runs from the stored
+  // warm-up (0.5 s) to the last impact (4.5 s), the sample and shot are the
+  // stored parameters'.
+  const std::string path = scratch("partial.h5");
+  write_impacts(path, {1.0, 2.0}, false, {1.0, 4.5});
+  const ImpactDistribution d = read_impact_file(path);
+  EXPECT_TRUE(d.partial);
+  EXPECT_DOUBLE_EQ(d.duration_s, 4.0);
+  EXPECT_DOUBLE_EQ(d.sample_length_m, 0.05);
+  EXPECT_DOUBLE_EQ(d.sample_width_m, 0.02);
+  EXPECT_DOUBLE_EQ(d.shot_diameter_m, 0.002);
+}
+
+TEST(ImpactDistribution, NonFiniteRowsAreRefusedWithTheRowNamed)
+{
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()})
+    {
+      const std::string path = scratch("bad.h5");
+      write_impacts(path, {1.0, 2.0, bad, 3.0}, true);
+      try
+        {
+          read_impact_file(path);
+          FAIL() << "a non-finite velocity was accepted";
+        }
+      catch (const usp::InputError &e)
+        {
+          const std::string what = e.what();
+          EXPECT_NE(what.find("row 2"), std::string::npos) << what;
+          EXPECT_NE(what.find("impacts/normal_velocity"), std::string::npos) << what;
+        }
+    }
+}
+
+TEST(NodeFiles, NamedDatasetsWithUnitsAndFingerprint)
+{
+  usp::impact_fe::ImpactResult r;
+  r.impact_velocity_m_s       = 2.5;
+  r.restitution               = 0.6;
+  r.print_diameter_m          = 3e-4;
+  r.peak_residual_stress_Pa   = -2e8;
+  r.converged                 = true;
+  r.dofs                      = 1234;
+  r.depth_m                   = {0, 1e-4, 2e-4};
+  r.sigma_rr_centre_Pa        = {-1e8, -2e8, 1e7};
+  r.sigma_zz_centre_Pa        = {0, 1, 2};
+  r.sigma_rr_print_average_Pa = {-1.5e8, -2e8, 2e7};
+  r.peeq_centre               = {0.01, 0.005, 0};
+  const std::string path      = scratch("node.h5");
+  write_node_file(path, "key A", r);
+  {
+    usp::H5Reader f(path);
+    EXPECT_EQ(f.attribute("units", "sigma_rr_print_average"), "Pa");
+    EXPECT_EQ(f.attribute("units", "depth"), "m");
+    EXPECT_EQ(f.attribute("units", "restitution"), "1");
+    EXPECT_EQ(f.read("impact_velocity").at(0), 2.5);
+  }
+  usp::impact_fe::ImpactResult back;
+  ASSERT_TRUE(read_node_file(path, "key A", back));
+  EXPECT_EQ(back.sigma_rr_print_average_Pa, r.sigma_rr_print_average_Pa);
+  EXPECT_EQ(back.peeq_centre, r.peeq_centre);
+  EXPECT_EQ(back.dofs, 1234);
+  EXPECT_TRUE(back.converged);
+  EXPECT_FALSE(read_node_file(path, "key B", back)); // other inputs: recompute
+  EXPECT_FALSE(read_node_file(scratch("missing.h5"), "key A", back));
+}
+
+TEST(ErrorBudget, NamedContributionsSummedOneWay)
+{
+  ErrorBudget b;
+  b.add("interpolation", "interpolation", 0.01);
+  b.add("sampling", "sampling", 0.002);
+  b.add("discretisation", "discretisation", std::nan(""));
+  b.add("oblique", "oblique", 0.02);
+  EXPECT_DOUBLE_EQ(b.total(), 0.032);
+  EXPECT_DOUBLE_EQ(b.value("oblique"), 0.02);
+  EXPECT_TRUE(std::isnan(b.value("discretisation")));
+  EXPECT_TRUE(std::isnan(b.value("absent")));
+  EXPECT_NE(b.text().find("total 0.032"), std::string::npos) << b.text();
+}
+
+TEST(VelocityNodes, InitialNodesSpanTheImpacts)
+{
+  ImpactDistribution d;
+  for (int i = 1; i <= 100; ++i)
+    d.sorted_velocity.push_back(0.05 * i);
+  const auto v = initial_node_velocities(d, 0.01, 5);
+  ASSERT_GE(v.size(), 2u);
+  EXPECT_DOUBLE_EQ(v.back(), 5.0);
+  for (std::size_t k = 1; k < v.size(); ++k)
+    EXPECT_GT(v[k], v[k - 1] * 1.02);
+  // All impacts below twice the yield velocity: one node above it.
+  EXPECT_EQ(initial_node_velocities(d, 10.0, 5).size(), 1u);
+}
+
+TEST(ImpactAverage, PortableDraws)
+{
+  // dynamics::uniform01 scaled: the same indices on every standard library.
+  std::mt19937_64 rng(42);
+  std::vector<std::size_t> picks;
+  for (int i = 0; i < 5; ++i)
+    picks.push_back(uniform_index(rng, 10));
+  std::mt19937_64 again(42);
+  for (int i = 0; i < 5; ++i)
+    {
+      const double u = static_cast<double>(again() >> 11) * 0x1.0p-53;
+      EXPECT_EQ(picks[i], static_cast<std::size_t>(u * 10));
+    }
+  std::mt19937_64 one(1);
+  for (int i = 0; i < 100; ++i)
+    EXPECT_LT(uniform_index(one, 3), 3u);
+}
+
+TEST(ProfileMetrics, RoundOffIsNoCompressiveLayer)
+{
+  // A purely elastic impact leaves round-off, not a compressive layer.
+  const std::vector<double> z = {0, 1e-4, 2e-4, 3e-4};
+  const auto m                = profile_metrics(z, {-7e-12, -3e-12, 1e-12, -2e-12}, round_off_stress(325e6));
+  EXPECT_EQ(m.peak_stress_Pa, 0);
+  EXPECT_EQ(m.compressive_depth_m, 0);
+  EXPECT_FALSE(m.compressive_depth_at_grid_end);
+}
+
+TEST(ProfileMetrics, DepthAtTheEndOfTheProfileSaysSo)
+{
+  const std::vector<double> z = {0, 1e-4, 2e-4, 3e-4};
+  const auto capped           = profile_metrics(z, {-1e8, -2e8, -1e8, -5e7}, round_off_stress(325e6));
+  EXPECT_DOUBLE_EQ(capped.compressive_depth_m, 3e-4);
+  EXPECT_TRUE(capped.compressive_depth_at_grid_end);
+  const auto inside = profile_metrics(z, {-1e8, -2e8, 1e8, 5e7}, round_off_stress(325e6));
+  EXPECT_NEAR(inside.compressive_depth_m, 1e-4 + 1e-4 * 2.0 / 3.0, 1e-12);
+  EXPECT_FALSE(inside.compressive_depth_at_grid_end);
+}
+
+TEST(ImpactModel, ElasticImpactHasNoCompressiveDepth)
+{
+  // Below Johnson's yield onset velocity: no plastic strain, so no peak
+  // and a compressive depth of 0 (not the profile's end from round-off).
+  usp::impact_fe::ImpactParameters p;
+  p.cells_per_contact_radius = 4;
+  p.steps_per_contact_time   = 20;
+  p.profile_points           = 21;
+  p.make_plots               = false;
+  p.write_vtu                = false;
+  const auto r = usp::impact_fe::simulate_impact(p, 0.5 * usp::impact_fe::johnson_yield_velocity(p));
+  ASSERT_TRUE(r.converged);
+  EXPECT_EQ(r.compressive_depth_m, 0);
+  EXPECT_EQ(r.peak_residual_stress_Pa, 0);
+  EXPECT_FALSE(r.compressive_depth_at_profile_end);
+}
