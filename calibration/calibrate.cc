@@ -247,7 +247,7 @@ namespace usp::calibration
                 e.failure = err.what();
               }
           }
-        const auto results = run_batch(jobs, s.targets, s.budget, s.threads);
+        const auto results = run_batch(jobs, s.targets, s.threads);
         runs += results.size();
         std::vector<double> objective;
         for (std::size_t i = 0; i < points.size(); ++i)

@@ -56,7 +56,6 @@ namespace usp::calibration
     double bandwidth         = 0.15; // of the quadratic fit, unit coordinates
     unsigned bootstrap       = 200;
     double misfit_tolerance  = 3; // sigma: a target is met within it
-    RunBudget budget;
   };
 
   struct Evaluation

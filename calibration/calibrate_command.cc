@@ -92,16 +92,6 @@ namespace usp::calibration
                       "false",
                       Bool(),
                       "Exit with code 3 if some target is not met (also: the option --strict) (true|false).");
-    prm.declare_entry("Run wall-time budget",
-                      "120",
-                      Double(0),
-                      "A chamber run taking longer than this (wall clock) stops and its parameter set counts as "
-                      "failed, s (0: no limit).");
-    prm.declare_entry("Run event budget",
-                      "0",
-                      Double(0, 1e18),
-                      "A chamber run processing more events than this stops and counts as failed, unitless (0: no "
-                      "limit).");
     prm.declare_entry("Make plots",
                       "true",
                       Bool(),
@@ -130,8 +120,6 @@ namespace usp::calibration
       s.bandwidth        = prm.get_double("Fit bandwidth");
       s.bootstrap        = static_cast<unsigned>(prm.get_integer("Bootstrap resamples"));
       s.misfit_tolerance = prm.get_double("Misfit tolerance");
-      s.budget.wall_seconds = prm.get_double("Run wall-time budget");
-      s.budget.events       = static_cast<std::uint64_t>(prm.get_double("Run event budget"));
     }
     if (s.optimiser == "bobyqa" && s.parameters.size() < 2)
       throw InputError("entry 'Calibration/Optimiser' = bobyqa: NLopt's BOBYQA needs at least two free "

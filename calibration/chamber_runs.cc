@@ -12,24 +12,8 @@
 
 namespace usp::calibration
 {
-  namespace
-  {
-    struct BudgetExceeded
-    {
-      std::string why;
-    };
 
-    std::string number(double v)
-    {
-      char b[64];
-      std::snprintf(b, sizeof b, "%.6g", v);
-      return b;
-    }
-  } // namespace
-
-  ReplicaRun run_replica(const dynamics::ChamberParameters &p,
-                         const std::vector<Target> &targets,
-                         const RunBudget &budget)
+  ReplicaRun run_replica(const dynamics::ChamberParameters &p, const std::vector<Target> &targets)
   {
     ReplicaRun out;
     out.values.summary.assign(targets.size(), 0.0);
@@ -37,18 +21,19 @@ namespace usp::calibration
     const auto start = std::chrono::steady_clock::now();
     std::unique_ptr<dynamics::Simulation> sim;
     auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-    auto check   = [&](double t) {
-      if (budget.wall_seconds > 0 && seconds() > budget.wall_seconds)
-        throw BudgetExceeded{"wall-time budget " + number(budget.wall_seconds) + " s exceeded at t = " + number(t) +
-                             " s simulated"};
-      if (budget.events > 0 && sim->counts().events() > budget.events)
-        throw BudgetExceeded{"event budget " + std::to_string(budget.events) + " exceeded at t = " + number(t) +
-                             " s simulated"};
+    auto stopped = [&] {
+      if (!sim->stopped())
+        return false;
+      out.ok      = false;
+      out.failure = sim->stop_message();
+      return true;
     };
     try
       {
         sim = std::make_unique<dynamics::Simulation>(p);
-        sim->run_until(p.warm_up_time, check, 20000);
+        sim->run_until(p.warm_up_time);
+        if (stopped())
+          return out;
         const Target *camera = nullptr;
         for (const auto &t : targets)
           if (t.quantity == Quantity::impact_set)
@@ -68,7 +53,9 @@ namespace usp::calibration
             setup.end = camera->camera.recording > 0 ? std::min(p.end_time, p.warm_up_time + camera->camera.recording)
                                                      : p.end_time;
             setup.seed       = p.seed + 1000003;
-            const auto films = measure::record(*sim, setup, check);
+            const auto films = measure::record(*sim, setup);
+            if (stopped())
+              return out;
             for (std::size_t k = 0; k < targets.size(); ++k)
               if (targets[k].quantity == Quantity::impact_set)
                 {
@@ -80,16 +67,13 @@ namespace usp::calibration
                     impact_set_values(targets[k], measure::detect_impacts(films[r], targets[k].camera.estimator));
                 }
           }
-        sim->run_until(p.end_time, check, 20000);
+        sim->run_until(p.end_time);
+        if (stopped())
+          return out;
         for (std::size_t k = 0; k < targets.size(); ++k)
           if (targets[k].quantity != Quantity::impact_set)
             out.values.summary[k] = summary_value(targets[k], sim->impacts(), p);
         out.values.sample_impacts = sim->impacts().size();
-      }
-    catch (const BudgetExceeded &e)
-      {
-        out.ok      = false;
-        out.failure = e.why;
       }
     catch (const dynamics::PlacementError &e)
       {
@@ -112,7 +96,6 @@ namespace usp::calibration
 
   std::vector<ReplicaRun> run_batch(const std::vector<dynamics::ChamberParameters> &jobs,
                                     const std::vector<Target> &targets,
-                                    const RunBudget &budget,
                                     unsigned threads)
   {
     std::vector<ReplicaRun> out(jobs.size());
@@ -122,7 +105,7 @@ namespace usp::calibration
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
       for (std::size_t j; (j = next++) < jobs.size();)
-        out[j] = run_replica(jobs[j], targets, budget);
+        out[j] = run_replica(jobs[j], targets);
     };
     std::vector<std::thread> pool;
     for (unsigned t = 1; t < threads; ++t)

@@ -14,13 +14,6 @@
 
 namespace usp::calibration
 {
-  /// A run that exceeds either budget stops and counts as failed.
-  struct RunBudget
-  {
-    double wall_seconds  = 120; // per run
-    std::uint64_t events = 0;   // per run, 0: no limit
-  };
-
   struct ReplicaRun
   {
     bool ok = true;
@@ -32,14 +25,13 @@ namespace usp::calibration
   };
 
   /// P's seed is the replica's; the camera noise uses seed + 1000003 (as
-  /// `usp measure`).
-  ReplicaRun run_replica(const dynamics::ChamberParameters &p,
-                         const std::vector<Target> &targets,
-                         const RunBudget &budget);
+  /// `usp measure`). A run stopped by P's budgets or stall guard
+  /// ('Run/Wall time budget', 'Run/Event budget', 'Run/Stall limit') counts
+  /// as failed, with the chamber's message.
+  ReplicaRun run_replica(const dynamics::ChamberParameters &p, const std::vector<Target> &targets);
 
   /// All JOBS on up to THREADS threads (0: the hardware's); results in order.
   std::vector<ReplicaRun> run_batch(const std::vector<dynamics::ChamberParameters> &jobs,
                                     const std::vector<Target> &targets,
-                                    const RunBudget &budget,
                                     unsigned threads);
 } // namespace usp::calibration
