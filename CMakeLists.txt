@@ -84,14 +84,17 @@ function(usp_deal_ii_target target)
   target_link_libraries(${target} PUBLIC ${DEAL_II_TARGET_${USP_DEAL_II_BUILD}})
 endfunction()
 
-# Version header with the git revision.
-execute_process(COMMAND git rev-parse --short HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE USP_GIT_REVISION
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT USP_GIT_REVISION)
-  set(USP_GIT_REVISION unknown)
-endif()
+# Version header; the git revision (with a dirty flag) is stamped at build
+# time, not here: usp_revision_stamp runs cmake/stamp_revision.cmake on every
+# build and rewrites generated/git_revision.cc only when the revision
+# changed (one file recompiled, the binaries relinked; no reconfigure).
 configure_file(common/version.h.in ${CMAKE_BINARY_DIR}/generated/usp/version.h @ONLY)
+set(USP_REVISION_SOURCE ${CMAKE_BINARY_DIR}/generated/git_revision.cc)
+set(_usp_stamp ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${USP_REVISION_SOURCE}
+  -P ${CMAKE_SOURCE_DIR}/cmake/stamp_revision.cmake)
+execute_process(COMMAND ${_usp_stamp}) # so that the source exists at configure time
+add_custom_target(usp_revision_stamp COMMAND ${_usp_stamp} BYPRODUCTS ${USP_REVISION_SOURCE}
+  COMMENT "git revision stamp" VERBATIM)
 
 add_subdirectory(common)
 add_subdirectory(dynamics)

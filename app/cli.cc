@@ -260,12 +260,15 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
       ctx.provenance.date         = iso_date_utc();
       ctx.provenance.parameters   = json;
       ctx.provenance.seed         = ctx.seed;
+      ctx.provenance.deal_ii_version = DEAL_II_PACKAGE_VERSION;
       ctx.test_output             = o.test_output;
       ctx.restart_dir             = o.restart_dir;
       ctx.input_file              = o.input_file;
       folder.log_file_only("# " + command_line);
       folder.log_file_only("# usp " + ctx.provenance.version + ", " + ctx.provenance.date + ", seed " +
                            std::to_string(ctx.seed));
+      folder.log_file_only("# deal.II " + ctx.provenance.deal_ii_version + ", HDF5 " + hdf5_version() + ", " +
+                           std::to_string(mpi_ranks()) + " MPI rank(s), host " + host_name());
       folder.log("usp " + sub.name + ": " + source + " -> " + dir + "/");
       int rc = 0;
       try

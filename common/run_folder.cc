@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
+#include <mpi.h>
 #include <unistd.h>
 
 #include "common/errors.h"
@@ -256,10 +257,34 @@ namespace usp
     return buffer;
   }
 
+  std::string host_name()
+  {
+    char name[256] = {};
+    if (gethostname(name, sizeof name - 1) != 0 || name[0] == 0)
+      return "unknown";
+    return name;
+  }
+
+  int mpi_ranks()
+  {
+    int initialised = 0, finalised = 0;
+    MPI_Initialized(&initialised);
+    MPI_Finalized(&finalised);
+    if (!initialised || finalised)
+      return 1;
+    int size = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    return size;
+  }
+
   void write_provenance(H5Writer &file, const Provenance &p)
   {
     file.set_attribute("usp_version",
-                       p.version.empty() ? std::string(USP_VERSION " (" USP_GIT_REVISION ")") : p.version);
+                       p.version.empty() ? std::string(USP_VERSION) + " (" + USP_GIT_REVISION + ")" : p.version);
+    file.set_attribute("git_revision", std::string(USP_GIT_REVISION));
+    file.set_attribute("deal_ii_version", p.deal_ii_version.empty() ? std::string("unknown") : p.deal_ii_version);
+    file.set_attribute("mpi_ranks", static_cast<std::int64_t>(mpi_ranks()));
+    file.set_attribute("host_name", host_name());
     file.set_attribute("command_line", p.command_line);
     file.set_attribute("date", p.date.empty() ? iso_date_utc() : p.date);
     file.set_attribute("parameters", p.parameters);

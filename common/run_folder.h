@@ -111,13 +111,22 @@ namespace usp
   /// Provenance of the run (root attributes of every HDF5 file).
   struct Provenance
   {
-    std::string version;      // project version + git revision
-    std::string command_line; // as typed
-    std::string date;         // ISO 8601, UTC
-    std::string parameters;   // all parameters, JSON
+    std::string version;         // project version + git revision
+    std::string command_line;    // as typed
+    std::string date;            // ISO 8601, UTC
+    std::string parameters;      // all parameters, JSON
+    std::string deal_ii_version; // set by app/ (common/ has no deal.II); empty: "unknown"
     std::uint64_t seed = 0;
   };
   class H5Writer;
+  /// Root attributes: usp_version, git_revision (build-time stamp, with
+  /// "-dirty"), deal_ii_version, hdf5_version, mpi_ranks (of
+  /// MPI_COMM_WORLD; 1 without MPI), host_name, command_line, date,
+  /// parameters, seed, units.
   void write_provenance(H5Writer &file, const Provenance &provenance);
   std::string iso_date_utc();
+  /// The host name (gethostname), "unknown" if it fails.
+  std::string host_name();
+  /// Ranks of MPI_COMM_WORLD, 1 if MPI is not initialised.
+  int mpi_ranks();
 } // namespace usp

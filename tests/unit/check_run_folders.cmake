@@ -51,6 +51,18 @@ endif()
 if(NOT EXISTS ${OUT}/run/checkpoint.bin)
   message(FATAL_ERROR "the test run wrote no checkpoint.bin")
 endif()
+# Provenance: the log header and the HDF5 root name the build-time git
+# revision, deal.II, the MPI ranks and the host.
+file(READ ${OUT}/run/log.txt log)
+if(NOT log MATCHES "# usp [0-9.]+ \\([0-9a-f]+(-dirty)?, [A-Za-z]+\\).*\n# deal.II 9[.][0-9.]+, HDF5 1[.][0-9.]+, 1 MPI rank\\(s\\), host [^\n]+")
+  message(FATAL_ERROR "the log header lacks revision, deal.II, ranks or host:\n${log}")
+endif()
+execute_process(COMMAND /usr/bin/python3 -c
+  "import h5py; a = h5py.File('${OUT}/run/impacts.h5', 'r').attrs; print(*(a[k].decode() if isinstance(a[k], bytes) else a[k] for k in ('git_revision', 'deal_ii_version', 'mpi_ranks', 'host_name')))"
+  OUTPUT_VARIABLE attrs RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0 OR NOT attrs MATCHES "^[0-9a-f]+(-dirty)? 9[.]4[.][0-9]+ 1 .+")
+  message(FATAL_ERROR "impacts.h5 root attributes: '${attrs}'")
+endif()
 file(WRITE ${OUT}/run/old_plot.png "a plot of the earlier run")
 checksums(run before)
 

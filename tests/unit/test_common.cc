@@ -7,6 +7,7 @@
 #include "common/hdf5_file.h"
 #include "common/json.h"
 #include "common/parameters.h"
+#include "common/build_revision.h"
 #include "common/run_folder.h"
 
 using namespace usp;
@@ -162,5 +163,32 @@ TEST(RunFolder, ReadErrorsAreNotEmptyFiles)
   text += "end";
   write_file_atomic(path, text);
   EXPECT_EQ(read_file(path), text);
+  std::filesystem::remove(path);
+}
+
+// Provenance: the build-time git revision, the deal.II version given by the
+// caller, the MPI ranks and the host name are root attributes of every file
+// written with write_provenance.
+TEST(Provenance, RevisionDealIIRanksAndHostAreRootAttributes)
+{
+  const std::string path = "test_common_provenance.h5";
+  {
+    H5Writer w(path);
+    Provenance p;
+    p.deal_ii_version = "9.4.1";
+    p.seed            = 3;
+    write_provenance(w, p);
+    w.close();
+  }
+  H5Reader r(path);
+  for (const char *name :
+       {"usp_version", "git_revision", "deal_ii_version", "mpi_ranks", "host_name", "hdf5_version", "seed"})
+    EXPECT_TRUE(r.has_attribute(name)) << name;
+  EXPECT_EQ(r.attribute("git_revision"), git_revision());
+  EXPECT_FALSE(std::string(git_revision()).empty());
+  EXPECT_EQ(r.attribute("deal_ii_version"), "9.4.1");
+  EXPECT_EQ(r.attribute_double("mpi_ranks"), 1.0);
+  EXPECT_EQ(r.attribute("host_name"), host_name());
+  EXPECT_NE(host_name(), "unknown");
   std::filesystem::remove(path);
 }
