@@ -10,6 +10,7 @@
 
 #include "common/errors.h"
 #include "common/hdf5_file.h"
+#include "common/launch.h"
 #include "common/run_folder.h"
 #include "usp/version.h"
 
@@ -140,11 +141,13 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
                                                             {"pipeline.h5", "plot_pipeline.py"}})
         if (file_exists(dir + "/" + file))
           {
-            const std::string command =
-              "/usr/bin/python3 '" USP_SOURCE_DIR "/scripts/" + script + "' '" + dir + "'";
-            std::cout << command << std::endl;
-            if (std::system(command.c_str()) != 0)
-              throw std::runtime_error("plot script failed: " + command);
+            const std::string path = USP_SOURCE_DIR "/scripts/" + script;
+            std::cout << "/usr/bin/python3 " << path << " " << dir << std::endl;
+            const ProgramResult r = run_program({"/usr/bin/python3", path, dir});
+            if (!r.ok())
+              throw std::runtime_error("plot script " + path + " failed on '" + dir + "': " +
+                                       (r.start_error.empty() ? "exit code " + std::to_string(r.exit_code)
+                                                              : r.start_error));
             ++drawn;
           }
       if (drawn == 0)

@@ -13,6 +13,7 @@
 #include "common/errors.h"
 #include "common/hdf5_file.h"
 #include "common/json.h"
+#include "common/launch.h"
 #include "common/run_folder.h"
 
 #ifndef USP_SOURCE_DIR
@@ -373,12 +374,7 @@ namespace usp::coupling
           folder.log("chamber: warning: no plot script " + script + ", no plots");
           return;
         }
-      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + folder.dir() + "' > '" +
-                              folder.path("plot_chamber.log") + "' 2>&1";
-      const int rc = std::system(cmd.c_str());
-      if (rc != 0)
-        folder.log("chamber: warning: plotting failed (python3/matplotlib/h5py missing?), see " +
-                   folder.path("plot_chamber.log"));
+      run_plot_script(folder, script, "plot_chamber.log");
     }
   } // namespace
 

@@ -17,6 +17,7 @@
 #include "common/errors.h"
 #include "common/hdf5_file.h"
 #include "common/json.h"
+#include "common/launch.h"
 #include "common/run_folder.h"
 #include "coupling/chamber_stage.h"
 #include "coupling/node_store.h"
@@ -1638,10 +1639,7 @@ namespace usp::coupling
 
           if (pp.make_plots)
             {
-              const std::string cmd = "/usr/bin/python3 '" USP_SOURCE_DIR "/scripts/plot_pipeline.py' '" +
-                                      folder.dir() + "' > '" + folder.path("plot.log") + "' 2>&1";
-              if (std::system(cmd.c_str()) != 0)
-                folder.log("warning: the plots could not be drawn (see " + folder.path("plot.log") + ")");
+              run_plot_script(folder, USP_SOURCE_DIR "/scripts/plot_pipeline.py", "plot.log");
             }
         }
 

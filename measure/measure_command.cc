@@ -14,6 +14,7 @@
 #include "common/errors.h"
 #include "common/hdf5_file.h"
 #include "common/json.h"
+#include "common/launch.h"
 #include "common/run_folder.h"
 #include "coupling/chamber_stage.h"
 #include "dynamics/statistics.h"
@@ -254,11 +255,7 @@ namespace usp::measure
           folder.log("measure: warning: no plot script " + script + ", no plots");
           return;
         }
-      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + folder.dir() + "' > '" +
-                              folder.path("plot_measure.log") + "' 2>&1";
-      if (std::system(cmd.c_str()) != 0)
-        folder.log("measure: warning: plotting failed (python3/matplotlib/h5py missing?), see " +
-                   folder.path("plot_measure.log"));
+      run_plot_script(folder, script, "plot_measure.log");
     }
 
     double track_span(const std::vector<Track> &tracks)

@@ -31,6 +31,7 @@
 #include "common/errors.h"
 #include "common/hdf5_file.h"
 #include "common/json.h"
+#include "common/launch.h"
 #include "common/run_folder.h"
 #include "coupling/chamber_stage.h"
 #include "coupling/pipeline.h"
@@ -936,13 +937,7 @@ end
 
       if (p.make_plots)
         {
-          const std::string cmd = std::string("/usr/bin/python3 ") + USP_SOURCE_DIR +
-                                  "/impact_fe/patch/plot_patch.py '" + ctx.folder.dir() + "' > '" +
-                                  ctx.folder.path("plot.log") + "' 2>&1";
-          const int rc = std::system(cmd.c_str());
-          if (rc != 0)
-            ctx.folder.log("warning: plots not made (" + cmd + " returned " + std::to_string(rc) +
-                           "; see plot.log)");
+          run_plot_script(ctx.folder, USP_SOURCE_DIR "/impact_fe/patch/plot_patch.py", "plot.log");
         }
 
       const Metrics mp_ = metrics(depth, mean_last), ma = metrics(depth, avg.back());

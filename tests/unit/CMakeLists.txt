@@ -61,3 +61,10 @@ add_test(NAME cli.run_folders
   COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_folders -P ${CMAKE_CURRENT_SOURCE_DIR}/check_run_folders.cmake)
 set_tests_properties(cli.run_folders PROPERTIES LABELS unit TIMEOUT 300)
+
+# Plot scripts launched safely: a folder name with a quote and a space; the
+# hint of a failing script.
+add_test(NAME cli.plots_launched_safely
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/chamber/test_small.prm
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/plots -P ${CMAKE_CURRENT_SOURCE_DIR}/check_plots.cmake)
+set_tests_properties(cli.plots_launched_safely PROPERTIES LABELS unit TIMEOUT 300)
