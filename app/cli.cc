@@ -3,6 +3,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/revision.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -40,7 +41,7 @@ namespace usp::app
   --set "Section/Entry=v"  override one entry (repeatable), after FILE is read
   --seed N                 random seed (overrides "Random seed")
   --validate               check FILE (entries, ranges, combinations) and exit
-  --print-parameters [prm|json]
+  --print-parameters [prm|json|xml]
                            print every entry with its default, range and documentation
   --restart DIR            continue the run in DIR from its last checkpoint (chamber, pipeline, patch)
   --overwrite              clear the output folder if it holds an earlier run (refused otherwise)
@@ -129,6 +130,12 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
 
     int run_report(const std::vector<std::string> &args)
     {
+      if (!args.empty() && (args[0] == "--help" || args[0] == "-h"))
+        {
+          std::cout << "Usage: usp report DIR\n\nRedraws the plots of the run folder DIR (impacts.h5: "
+                       "scripts/plot_chamber.py, impact.h5: plot_impact.py, pipeline.h5: plot_pipeline.py).\n";
+          return 0;
+        }
       if (args.empty())
         throw InputError("usp report: give a run folder (usp report DIR)");
       const std::string dir = args[0];
@@ -181,7 +188,10 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
 
       if (!o.print_format.empty())
         {
-          std::cout << parameters_documented(prm, o.print_format == "json");
+          if (o.print_format == "xml")
+            prm.print_parameters(std::cout, dealii::ParameterHandler::XML);
+          else
+            std::cout << parameters_documented(prm, o.print_format == "json");
           return 0;
         }
 
@@ -283,8 +293,9 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
           snapshot.restore();
           throw;
         }
-      folder.log("usp " + sub.name + ": done in " + std::to_string(folder.elapsed_seconds()) +
-                 " s, results in " + dir + "/");
+      char took[32];
+      std::snprintf(took, sizeof took, "%.1f", folder.elapsed_seconds());
+      folder.log("usp " + sub.name + ": done in " + took + " s, results in " + dir + "/");
       return rc;
     }
   } // namespace
@@ -352,8 +363,10 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
             else if (a == "--seed")
               {
                 o.seed = value("an integer >= 0");
-                if (o.seed.find_first_not_of("0123456789") != std::string::npos || o.seed.size() > 18)
-                  throw InputError("--seed '" + o.seed + "': must be an integer >= 0");
+                // The range of the "Random seed" entry (Patterns::Integer(0)).
+                if (o.seed.empty() || o.seed.find_first_not_of("0123456789") != std::string::npos ||
+                    o.seed.size() > 10 || std::stoll(o.seed) > 2147483647LL)
+                  throw InputError("--seed '" + o.seed + "': must be an integer from 0 to 2147483647");
               }
             else if (a == "--restart")
               o.restart_dir = value("a run folder");
@@ -368,7 +381,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
             else if (a == "--print-parameters")
               {
                 o.print_format = "prm";
-                if (i + 1 < args.size() && (args[i + 1] == "prm" || args[i + 1] == "json"))
+                if (i + 1 < args.size() && (args[i + 1] == "prm" || args[i + 1] == "json" || args[i + 1] == "xml"))
                   o.print_format = args[++i];
               }
             else if (!a.empty() && a[0] == '-')

@@ -739,7 +739,7 @@ end
     s.summary = "event-driven simulation of the shot in the peening chamber: impacts on the sample";
     s.description =
       "Simulates the shot as hard spheres under gravity in the chamber, thrown by the vibrating sonotrode "
-      "against the sample (model.md section 2, docs/theory_chamber.md). Writes impacts.h5 (every sample "
+      "against the sample (docs/theory_chamber.md). Writes impacts.h5 (every sample "
       "impact, histograms, coverage map, balances), summary.json and PNG plots.";
     s.default_scene  = default_scene;
     s.default_output = "chamber-output";

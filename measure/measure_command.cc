@@ -969,7 +969,7 @@ end
     s.name    = "measure";
     s.summary = "measure like the experiment: virtual camera, tracks, comparison, coverage image";
     s.description =
-      "Measuring like the experiment (model.md section 3, docs/theory_measure.md). 'Measure/Mode' = virtual "
+      "Measuring like the experiment (docs/theory_measure.md). 'Measure/Mode' = virtual "
       "camera: films the chamber simulation at a frame rate, writes tracks.csv and the impacts the estimator "
       "finds, with its bias against the true impacts per frame rate; tracks: the impacts of a tracks CSV; "
       "compare: two impact sets, histograms with bootstrap bands, KS and Anderson-Darling tests, the largest "

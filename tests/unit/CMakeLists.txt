@@ -37,6 +37,13 @@ usp_cli_test(validate_default 0 "valid" chamber --validate)
 usp_cli_test(print_parameters 0 "Random seed" chamber --print-parameters)
 usp_cli_test(print_parameters_json 0 "\"Random seed\"" impact --print-parameters json)
 usp_cli_test(report_nothing 2 "holds no impacts.h5" report .)
+# Command line (issue 22.11): report --help, the seed's range named on
+# --seed, XML parameters, durations to 0.1 s, help texts naming files that exist.
+usp_cli_test(report_help 0 "Usage: usp report DIR" report --help)
+usp_cli_test(seed_range 2 "--seed '99999999999': must be an integer from 0 to 2147483647" chamber --seed 99999999999 --validate)
+usp_cli_test(print_parameters_xml 0 "<\\?xml.*<Random_20seed>" chamber --print-parameters xml)
+usp_cli_test(duration_rounded 0 "done in [0-9]+[.][0-9] s, results" chamber --set "Run/End time=0.05" --set "Run/Warm-up time=0.01" --set "Output/Make plots=false" -o duration-run --overwrite)
+usp_cli_test(help_names_existing_docs 0 "against the sample .docs/theory_chamber.md.. Writes" chamber --help)
 
 # The parameter reference in docs/ is generated; it must match the code.
 foreach(_sub chamber impact pipeline impact3d patch)
