@@ -14,6 +14,7 @@
 #include "common/errors.h"
 #include "common/hdf5_file.h"
 #include "common/json.h"
+#include "common/launch.h"
 #include "common/run_folder.h"
 #include "usp/version.h"
 
@@ -412,12 +413,7 @@ namespace usp::coupling
           folder.log("chamber: warning: no plot script " + script + ", no plots");
           return;
         }
-      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + folder.dir() + "' > '" +
-                              folder.path("plot_chamber.log") + "' 2>&1";
-      const int rc = std::system(cmd.c_str());
-      if (rc != 0)
-        folder.log("chamber: warning: plotting failed (python3/matplotlib/h5py missing?), see " +
-                   folder.path("plot_chamber.log"));
+      run_plot_script(folder, script, "plot_chamber.log");
     }
   } // namespace
 
@@ -1008,7 +1004,7 @@ end
     s.summary = "event-driven simulation of the shot in the peening chamber: impacts on the sample";
     s.description =
       "Simulates the shot as hard spheres under gravity in the chamber, thrown by the vibrating sonotrode "
-      "against the sample (model.md section 2, docs/theory_chamber.md). Writes impacts.h5 (every sample "
+      "against the sample (docs/theory_chamber.md). Writes impacts.h5 (every sample "
       "impact, histograms, coverage map, balances), summary.json and PNG plots.";
     s.default_scene  = default_scene;
     s.default_output = "chamber-output";

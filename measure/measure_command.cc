@@ -14,6 +14,7 @@
 #include "common/errors.h"
 #include "common/hdf5_file.h"
 #include "common/json.h"
+#include "common/launch.h"
 #include "common/run_folder.h"
 #include "coupling/chamber_stage.h"
 #include "dynamics/statistics.h"
@@ -254,11 +255,7 @@ namespace usp::measure
           folder.log("measure: warning: no plot script " + script + ", no plots");
           return;
         }
-      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + folder.dir() + "' > '" +
-                              folder.path("plot_measure.log") + "' 2>&1";
-      if (std::system(cmd.c_str()) != 0)
-        folder.log("measure: warning: plotting failed (python3/matplotlib/h5py missing?), see " +
-                   folder.path("plot_measure.log"));
+      run_plot_script(folder, script, "plot_measure.log");
     }
 
     double track_span(const std::vector<Track> &tracks)
@@ -972,7 +969,7 @@ end
     s.name    = "measure";
     s.summary = "measure like the experiment: virtual camera, tracks, comparison, coverage image";
     s.description =
-      "Measuring like the experiment (model.md section 3, docs/theory_measure.md). 'Measure/Mode' = virtual "
+      "Measuring like the experiment (docs/theory_measure.md). 'Measure/Mode' = virtual "
       "camera: films the chamber simulation at a frame rate, writes tracks.csv and the impacts the estimator "
       "finds, with its bias against the true impacts per frame rate; tracks: the impacts of a tracks CSV; "
       "compare: two impact sets, histograms with bootstrap bands, KS and Anderson-Darling tests, the largest "
