@@ -66,11 +66,10 @@ namespace usp::coupling
         std::vector<std::vector<double>> at_depth(a.depth.size());
         std::vector<double> peaks;
         std::vector<double> resampled(velocities.size());
-        std::uniform_int_distribution<std::size_t> pick(0, velocities.size() - 1);
         for (int b = 0; b < samples; ++b)
           {
             for (auto &v : resampled)
-              v = velocities[pick(rng)];
+              v = velocities[uniform_index(rng, velocities.size())];
             auto profile = combine_profiles(node_weights(nodes.velocity, resampled), profiles);
             for (std::size_t j = 0; j < profile.size(); ++j)
               profile[j] += change[j]; // the 3D part is not resampled

@@ -4,6 +4,7 @@
 #include "common/run_folder.h"
 #include "coupling/impact_distribution.h"
 #include "coupling/oblique_impacts.h"
+#include "coupling/impact_average.h"
 #include "coupling/pipeline_parameters.h"
 #include "coupling/velocity_nodes.h"
 
@@ -115,12 +116,11 @@ namespace usp::coupling
         m.compressive_depth[c] = metrics.compressive_depth_m;
         if (bootstrap_samples > 1 && ids.size() > 1)
           {
-            std::uniform_int_distribution<std::size_t> pick(0, v.size() - 1);
             std::vector<double> resampled(v.size()), peaks;
             for (int b = 0; b < bootstrap_samples; ++b)
               {
                 for (auto &x : resampled)
-                  x = v[pick(rng)];
+                  x = v[uniform_index(rng, v.size())];
                 peaks.push_back(
                   profile_metrics(nodes.depth,
                                   combine_profiles(node_weights(nodes.velocity, resampled), nodes.sigma))
