@@ -74,3 +74,10 @@ add_test(NAME pipeline.impacts_file
     -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/impacts_file
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_impacts_file.cmake)
 set_tests_properties(pipeline.impacts_file PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
+
+# Restart by fingerprint: the same parameters reuse everything; another seed reruns the chamber.
+add_test(NAME pipeline.restart_fingerprint
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/restart_fingerprint
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_restart_fingerprint.cmake)
+set_tests_properties(pipeline.restart_fingerprint PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
