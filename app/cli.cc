@@ -165,8 +165,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
 
     int run_subcommand(const Subcommand &sub,
                        const Options &o,
-                       const std::string &command_line,
-                       const RestartCheck &restart_check)
+                       const std::string &command_line)
     {
       if (o.help)
         {
@@ -215,9 +214,6 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
         {
           throw InputError(source + ": " + e.what());
         }
-      // A refused restart leaves DIR as it was (nothing below has run yet).
-      if (!o.restart_dir.empty() && restart_check)
-        restart_check(prm, o.restart_dir);
       if (o.validate)
         {
           std::cout << source << ": valid" << std::endl;
@@ -320,8 +316,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
 
   int run_command_line(int argc,
                        char **argv,
-                       const std::vector<Subcommand> &subcommands,
-                       const std::map<std::string, RestartCheck> &restart_checks)
+                       const std::vector<Subcommand> &subcommands)
   {
     const std::string command_line = quote_arguments(argc, argv);
     std::vector<std::string> args(argv + 1, argv + argc);
@@ -407,8 +402,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
             else
               throw InputError("more than one parameter file given ('" + o.input_file + "', '" + a + "')");
           }
-        const auto check = restart_checks.find(sub->name);
-        return run_subcommand(*sub, o, command_line, check == restart_checks.end() ? RestartCheck() : check->second);
+        return run_subcommand(*sub, o, command_line);
       }
     catch (const InputError &e)
       {

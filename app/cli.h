@@ -11,14 +11,11 @@
 
 namespace usp::app
 {
-  /// Checks `usp SUB --restart DIR` for SUB before anything is written in
-  /// DIR (after the parameters are parsed and checked); throws InputError
-  /// to refuse.
-  using RestartCheck = std::function<void(dealii::ParameterHandler &, const std::string &dir)>;
-
+  /// Parses the command line and runs the subcommand. A subcommand's own
+  /// restart check (Subcommand::check_restart) runs before anything is
+  /// written in the restart folder.
   int run_command_line(int argc,
                        char **argv,
-                       const std::vector<Subcommand> &subcommands,
-                       const std::map<std::string, RestartCheck> &restart_checks = {});
+                       const std::vector<Subcommand> &subcommands);
   std::string version_text();
 } // namespace usp::app

@@ -1009,6 +1009,11 @@ end
     s.default_scene  = default_scene;
     s.default_output = "chamber-output";
     s.restartable    = true;
+    s.check_restart  = [](const dealii::ParameterHandler &prm, const std::string &dir) {
+      // parse_chamber_parameters only reads (it takes the handler non-const for
+      // deal.II's enter_subsection).
+      chamber_restart_check(const_cast<dealii::ParameterHandler &>(prm), dir);
+    };
     s.declare        = [](dealii::ParameterHandler &prm) { declare_chamber_parameters(prm); };
     s.check          = [](dealii::ParameterHandler &prm) { parse_chamber_parameters(prm); };
 
