@@ -14,3 +14,11 @@ usp_deal_ii_target(usp)
 target_compile_options(usp PRIVATE ${USP_WARNINGS})
 # build/usp: the one executable, where the README says it is.
 set_target_properties(usp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# `cmake --install build --prefix PREFIX`: PREFIX/bin/usp and its data in
+# PREFIX/share/usp (the default scenes and parameter files of inputs/, the
+# plot scripts), where an installed usp looks first (common/data_files.h).
+install(TARGETS usp RUNTIME DESTINATION bin)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/inputs DESTINATION share/usp)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/scripts DESTINATION share/usp USE_SOURCE_PERMISSIONS
+  FILES_MATCHING PATTERN "*.py")

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "common/data_files.h"
 #include "common/errors.h"
 #include "common/hdf5_file.h"
 #include "common/launch.h"
@@ -198,9 +199,13 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 a solver failed.
           return 0;
         }
 
+      // Without FILE: the subcommand's default scene, a file of inputs/ (the
+      // one source of each default scene; found in the build tree or the
+      // install prefix, common/data_files.h).
+      const std::string scene_file = o.input_file.empty() ? input_file_path(sub.default_scene) : o.input_file;
       const std::string source =
-        o.input_file.empty() ? "the default scene of 'usp " + sub.name + "'" : o.input_file;
-      const std::string text = o.input_file.empty() ? sub.default_scene : read_file(o.input_file);
+        o.input_file.empty() ? scene_file + " (the default scene of 'usp " + sub.name + "')" : o.input_file;
+      const std::string text = read_file(scene_file);
       parse_parameters(prm, text, source);
       for (const auto &s : o.sets)
         set_parameter(prm, s);

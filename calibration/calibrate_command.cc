@@ -335,33 +335,6 @@ namespace usp::calibration
                  number(r.objective) + ", " + number(r.wall_seconds, 4) + " s wall");
     }
 
-    const char *default_scene = R"(# usp calibrate default scene: the study's 5 g scene (inputs/calibration/study_5g.prm).
-set Random seed = 1
-subsection Run
-  set End time = 6
-  set Warm-up time = 1
-end
-subsection Calibration
-  subsection Parameter 1
-    set Name = V0
-    set Entries = Restitution/V0 shot, Restitution/V0 wall, Restitution/V0 top, Restitution/V0 bot
-    set Lower bound = 0.001
-    set Upper bound = 10
-    set Scale = log
-  end
-  subsection Target 1
-    set Quantity = impact count
-    set Time = 30
-    set Value = 17434
-    set Uncertainty = 132
-  end
-  subsection Target 2
-    set Quantity = mean normal velocity
-    set Value = 3
-    set Uncertainty = 0.15
-  end
-end
-)";
   } // namespace
 
   usp::Subcommand calibrate_subcommand()
@@ -377,7 +350,7 @@ end
       "(docs/theory_calibration.md). Writes calibration.h5, summary.json, calibrated.prm (a fragment scene "
       "files can include) and PNG plots. A target no parameter set meets is reported; the exit code is 0 "
       "unless --strict (or Calibration/Strict = true), then 3.";
-    sub.default_scene  = default_scene;
+    sub.default_scene  = "calibration/study_5g.prm";
     sub.default_output = "calibrate-output";
     sub.declare        = [](dealii::ParameterHandler &prm) { declare_calibration_parameters(prm); };
     sub.check          = [](dealii::ParameterHandler &prm) { parse_calibration_parameters(prm); };

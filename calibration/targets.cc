@@ -1,5 +1,7 @@
 #include "calibration/targets.h"
 
+#include "measure/coverage_image.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,7 @@ namespace usp::calibration
   namespace
   {
     using dealii::Patterns::Anything;
+    using dealii::Patterns::Bool;
     using dealii::Patterns::Double;
     using dealii::Patterns::Integer;
     using dealii::Patterns::Selection;
@@ -117,8 +120,9 @@ namespace usp::calibration
                           "impact count: the peening time the count refers to, s; coverage: the time after the "
                           "warm-up at which the coverage is taken, s (at most End time - Warm-up time); > 0 for "
                           "those two.");
-        Section c(prm, "Impact set");
-        prm.declare_entry("Tracks file",
+        {
+          Section c(prm, "Impact set");
+          prm.declare_entry("Tracks file",
                           "",
                           Anything(),
                           "Tracks CSV (header track,time|frame,x,z[,y]; usp measure's reader), the measured "
@@ -152,6 +156,22 @@ namespace usp::calibration
                           "2e-4",
                           Double(0, 1),
                           "Impact detection distance below the contact plane, m (0 to 1), for both samples.");
+        }
+        Section img(prm, "Coverage image");
+        prm.declare_entry("Image file",
+                          "",
+                          Anything(),
+                          "Quantity = coverage only: a micrograph of the peened sample (greyscale PGM, usp "
+                          "measure's coverage image mode) whose covered share becomes the target's Value (the "
+                          "entry 'Value' is then ignored; 'Uncertainty' stays the user's). Empty: Value as "
+                          "given. A path (relative to the working directory).");
+        prm.declare_entry("Pixel size", "1e-5", Double(1e-9, 1), "Edge of one pixel on the sample, m (1e-9 to 1).");
+        prm.declare_entry("Grey threshold",
+                          "0.5",
+                          Double(0, 1),
+                          "A pixel is covered when its grey level, as a fraction of the image's maximum, is "
+                          "below this (dark prints) or above it (bright prints); unitless, 0 to 1.");
+        prm.declare_entry("Prints are dark", "true", Bool(), "true: prints darker than the threshold; false: brighter.");
       }
   }
 
@@ -195,6 +215,24 @@ namespace usp::calibration
                            "window 'Run/End time' - 'Run/Warm-up time' = " + number(window) + " s");
         if (q.rfind("share", 0) == 0 && !(t.value >= 0 && t.value <= 1))
           throw InputError("entry '" + where + "Value' = " + number(t.value) + ": a share is a fraction in [0, 1]");
+        {
+          Section img(prm, "Coverage image");
+          const std::string image = prm.get("Image file");
+          if (!image.empty())
+            {
+              if (t.quantity != Quantity::coverage)
+                throw InputError("entry '" + where + "Coverage image/Image file' = '" + image +
+                                 "': an image gives a coverage, so it needs 'Quantity = coverage' (is '" + q + "')");
+              const measure::ImageCoverage cov = measure::image_coverage(measure::read_pgm(image),
+                                                                         prm.get_double("Grey threshold"),
+                                                                         prm.get_bool("Prints are dark"),
+                                                                         prm.get_double("Pixel size"),
+                                                                         1e-3);
+              t.value = cov.rate;
+              if (prm.get("Label").empty())
+                t.label += " (image " + image + ")";
+            }
+        }
         {
           Section c(prm, "Impact set");
           CameraTarget &cam   = t.camera;

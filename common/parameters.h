@@ -66,7 +66,7 @@ namespace usp
     Provenance provenance;
     bool test_output = false; // print the short fixed-precision summary on stdout
     std::string restart_dir;  // --restart DIR (empty: fresh run)
-    std::string input_file;   // empty: the embedded default scene
+    std::string input_file;   // empty: the default scene (inputs/, Subcommand::default_scene)
   };
 
   struct Subcommand
@@ -74,7 +74,7 @@ namespace usp
     std::string name;
     std::string summary;        // one line for `usp --help`
     std::string description;    // a paragraph for `usp NAME --help`
-    std::string default_scene;  // prm text run when no FILE is given
+    std::string default_scene;  // the scene run when no FILE is given: a file of inputs/, relative to it
     std::string default_output; // default output folder name
     /// Declares every entry (must include a top-level "Random seed").
     std::function<void(dealii::ParameterHandler &)> declare;

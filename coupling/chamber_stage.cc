@@ -964,37 +964,6 @@ namespace usp::coupling
 
   namespace
   {
-    const char *default_scene = R"(# usp chamber default scene: the study's 5 g scene (Table 1 of the 2011
-# study; model.md section 2): 45 balls of 3 mm 100Cr6 in 85 x 36 x 45 mm,
-# A = 50 um, Fr = 20 kHz, 30 s. Same as inputs/chamber/study_5g.prm.
-set Random seed = 1
-subsection Chamber
-  set Length = 0.085
-  set Width  = 0.036
-  set Height = 0.045
-end
-subsection Shot
-  set Number of shot = 45
-  set Diameter = 0.003
-  set Density  = 7800
-end
-subsection Sonotrode
-  set Amplitude = 50e-6
-  set Frequency = 20000
-  set Sonotrode model = exact
-end
-subsection Restitution
-  set C0 shot = 0.91
-  set C0 bot  = 0.91
-  set C0 top  = 0.6
-  set C0 wall = 0.6
-  set Tangential restitution = 0.714285714285714
-end
-subsection Run
-  set End time = 30
-  set Warm-up time = 1
-end
-)";
   } // namespace
 
   usp::Subcommand chamber_subcommand()
@@ -1006,7 +975,7 @@ end
       "Simulates the shot as hard spheres under gravity in the chamber, thrown by the vibrating sonotrode "
       "against the sample (docs/theory_chamber.md). Writes impacts.h5 (every sample "
       "impact, histograms, coverage map, balances), summary.json and PNG plots.";
-    s.default_scene  = default_scene;
+    s.default_scene  = "chamber/study_5g.prm";
     s.default_output = "chamber-output";
     s.restartable    = true;
     s.check_restart  = [](const dealii::ParameterHandler &prm, const std::string &dir) {

@@ -216,25 +216,17 @@ namespace usp::coupling
 
   std::string chamber_fingerprint(const dynamics::ChamberParameters &p, std::uint64_t seed, const std::string &version)
   {
+    // The trajectories' fingerprint (the one a chamber checkpoint carries,
+    // coupling/chamber_stage.cc), with the seed of this run, and what else
+    // shapes the record: its window and the sample's coverage model.
+    dynamics::ChamberParameters q = p;
+    q.seed                        = seed;
     std::ostringstream s;
     s.precision(17);
-    s << "chamber " << p.length << ' ' << p.width << ' ' << p.height;
-    for (const auto b : p.boundary)
-      s << ' ' << static_cast<int>(b);
-    s << " shot " << p.shot_count << ' ' << p.shot_diameter << ' ' << p.shot_density << ' ' << p.gravity
-      << " sonotrode " << p.amplitude << ' ' << p.frequency << ' ' << p.phase << ' '
-      << static_cast<int>(p.sonotrode_model) << " restitution";
-    for (const auto &law : p.restitution)
-      {
-        s << ' ' << law.c0() << ' ' << law.v0();
-        for (std::size_t i = 0; i < law.table_speeds().size(); ++i)
-          s << ' ' << law.table_speeds()[i] << ':' << law.table_values()[i];
-      }
-    s << ' ' << p.tangential_restitution << ' ' << p.elastic_below << ' ' << static_cast<int>(p.tangential_model)
-      << ' ' << p.friction_coefficient << ' ' << p.rough_tangential_restitution << " run " << p.end_time << ' '
-      << p.warm_up_time << ' ' << p.initial_speed << ' ' << p.initial_height << ' ' << p.cell_size << ' '
-      << p.neighbour_shell << " sample " << p.sample_dynamic_hardness << ' ' << p.coverage_resolution << " seed "
-      << seed << " version " << version;
+    s << chamber_fingerprint(q) << "Run/End time = " << p.end_time
+      << "\nCoverage/Dynamic hardness = " << p.sample_dynamic_hardness
+      << "\nCoverage/Resolution = " << p.coverage_resolution << "\nRun/Neighbour shell = " << p.neighbour_shell
+      << "\nbuild = " << version << "\n";
     return s.str();
   }
 

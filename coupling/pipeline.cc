@@ -228,23 +228,7 @@ namespace usp::coupling
       "summary.json, report.md and plots. Without FILE: the study's 5 g scene (45 shot of 3 mm 100Cr6, 30 s) "
       "over an Al 2024-T351 sample.";
     s.default_output = "pipeline-output";
-    s.default_scene  = R"(# The default pipeline: the study's 5 g chamber (45 shot of 3 mm 100Cr6,
-# 85 x 36 x 45 mm, 50 um at 20 kHz, 30 s) over an Al 2024-T351 sample
-# (Johnson-Cook). Chosen to finish in a few minutes on 2 cores: 8 cells per
-# contact radius (4.4 % low on the peak stress against 16, see
-# docs/performance.md; the discretisation check reports it), a 5 %
-# interpolation tolerance, at most 16 impact runs at velocity nodes.
-set Random seed = 1
-subsection Pipeline
-  set Tolerance     = 0.05
-  set Maximum nodes = 16
-end
-subsection Impact
-  subsection Mesh
-    set Cells per contact radius = 8
-  end
-end
-)";
+    s.default_scene  = "pipeline/default.prm";
     s.declare        = declare_pipeline_parameters;
     s.check          = [](dealii::ParameterHandler &prm) { parse_pipeline_parameters(prm); };
     s.run            = run_pipeline;

@@ -18,19 +18,6 @@ namespace usp::impact_fe
 {
   namespace
   {
-    const char *default_scene = R"(# The default impact: a 3 mm 100Cr6 shot (rigid) at 3 m/s on Al 2024-T351
-# (Johnson-Cook constants of Johnson & Cook 1985). See inputs/impact/.
-set Impact velocity = 3.0
-subsection Shot
-  set Diameter = 3e-3
-  set Density  = 7800
-  set Rigid    = true
-end
-subsection Target material
-  set Material      = Al2024-T351
-  set Hardening law = johnson-cook
-end
-)";
 
     std::string fixed(double x)
     {
@@ -274,7 +261,7 @@ end
       "residual "
       "stress profiles, the print, the restitution and the contact history: impact.h5, summary.json, "
       "impact.vtu, sweep.txt and PNG plots. 'Velocities' runs a sweep. See docs/theory_impact.md.";
-    s.default_scene  = default_scene;
+    s.default_scene  = "impact/default.prm";
     s.default_output = "impact-output";
     s.declare        = [](dealii::ParameterHandler &prm) { declare_impact_parameters(prm); };
     s.check          = [](dealii::ParameterHandler &prm) { parse_impact_parameters(prm); };

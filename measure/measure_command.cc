@@ -799,33 +799,6 @@ namespace usp::measure
       return 0;
     }
 
-    const char *default_scene = R"(# usp measure default scene: the study's optical experiment filmed by one
-# virtual camera (inputs/measure/experiment_2mm_camera.prm, shortened to 6 s):
-# 50 balls of 2 mm 100Cr6 in 85 x 36 x 360 mm, A = 50 um, Fr = 20 kHz.
-set Random seed = 1
-subsection Chamber
-  set Length = 0.085
-  set Width  = 0.036
-  set Height = 0.360
-end
-subsection Shot
-  set Number of shot = 50
-  set Diameter = 0.002
-  set Density  = 7800
-end
-subsection Run
-  set End time = 6
-  set Warm-up time = 1
-end
-subsection Measure
-  set Mode = virtual camera
-  subsection Camera
-    set Number of cameras = 1
-    set Frame rate = 1000
-    set Position noise = 5e-5
-  end
-end
-)";
   } // namespace
 
   void declare_measure_parameters(dealii::ParameterHandler &prm)
@@ -976,7 +949,7 @@ end
       "velocity; coverage image: the coverage rate of a PGM image against a simulated one. Writes "
       "impacts.h5, "
       "compare.h5 or coverage.h5, summary.json and PNG plots.";
-    s.default_scene  = default_scene;
+    s.default_scene  = "measure/experiment_2mm_camera.prm";
     s.default_output = "measure-output";
     s.declare        = [](dealii::ParameterHandler &prm) { declare_measure_parameters(prm); };
     s.check          = [](dealii::ParameterHandler &prm) { parse(prm); };

@@ -12,51 +12,6 @@ namespace usp::coupling::patch
 {
   namespace
   {
-    const char *default_scene = R"(# The default patch (inputs/patch/default.prm): 3 mm 100Cr6 shot on
-# Al 2024-T351 with combined isotropic (Voce) + Armstrong-Frederick kinematic
-# hardening fitted to the Johnson-Cook curve at 1e4 /s (docs/theory_patch.md),
-# the impacts of the small chamber scene (inputs/chamber/test_small.prm, run
-# in-process) in time order on a patch of 1.5 print diameters, until 90 %
-# painted coverage or 5 impacts; Q1, 3 cells per contact radius.
-set Random seed = 1
-subsection Impact
-  subsection Shot
-    set Diameter = 3e-3
-    set Density  = 7800
-  end
-  subsection Target material
-    set Material               = custom
-    set Young's modulus        = 73.1e9
-    set Poisson ratio          = 0.33
-    set Density                = 2780
-    set Hardening law          = armstrong-frederick
-    set Yield stress           = 345e6
-    set Voce saturation stress = 122.5e6
-    set Voce rate              = 15
-    set Kinematic modulus      = 1.8375e9
-    set Dynamic recovery       = 15
-  end
-  subsection Output
-    set Profile depth  = 8e-4
-    set Profile points = 81
-    set Write VTU      = false
-    set Plots          = false
-  end
-end
-subsection Patch
-  set Chamber record   =
-  set Chamber scene    = inputs/chamber/test_small.prm
-  set Placement        = modulo
-  set Patch size       = 1.5
-  set Impact margin    = 0.5
-  set Target coverage  = 0.9
-  set Maximum impacts  = 5
-  set Cells per contact radius = 3
-  set Transition layers        = 1
-  set Steps per contact time   = 15
-  set Isotropic comparison = true
-end
-)";
 
     int run(RunContext &ctx)
     {
@@ -92,7 +47,7 @@ end
       "pipeline's average of the same impacts' single-impact profiles (axisymmetric model), and the "
       "isotropic-only counterpart's run: patch.h5, summary.json, patch.png. Runs under mpirun -np K. See "
       "docs/theory_patch.md.";
-    s.default_scene  = default_scene;
+    s.default_scene  = "patch/default.prm";
     s.default_output = "patch-output";
     s.declare        = [](dealii::ParameterHandler &prm) { declare_patch_parameters(prm); };
     s.check          = [](dealii::ParameterHandler &prm) { parse_patch_parameters(prm); };

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "common/data_files.h"
 #include "common/errors.h"
 #include "common/parameters.h"
 #include "common/run_folder.h"
@@ -15,8 +16,10 @@ namespace usp::coupling::patch
   {
     if (path.empty() || path[0] == '/' || file_exists(path))
       return path;
-    const std::string in_source = std::string(USP_SOURCE_DIR) + "/" + path;
-    return file_exists(in_source) ? in_source : path;
+    // A path like inputs/chamber/test_small.prm: from usp's data folder
+    // (the source tree or the install prefix, common/data_files.h).
+    const std::string in_data = data_directory() + "/" + path;
+    return file_exists(in_data) ? in_data : path;
   }
 
   void declare_patch_parameters(dealii::ParameterHandler &prm)

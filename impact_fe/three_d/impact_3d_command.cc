@@ -17,33 +17,6 @@ namespace usp::impact_fe::three_d
 {
   namespace
   {
-    const char *default_scene =
-      R"(# An oblique impact with friction (usp impact3d inputs/impact_3d/oblique.prm):
-# a 3 mm 100Cr6 shot (rigid) at 3 m/s and 45 degrees on Al 2024-T351,
-# Coulomb friction 0.1 (slides throughout), Q1 at 4 cells per contact radius.
-# About 20-40 s on one core; mpirun -np 2 usp impact3d ... splits it.
-set Impact velocity = 3.0
-subsection Target material
-  set Material = Al2024-T351
-end
-subsection Mesh
-  set Cells per contact radius = 4
-  set Finite element degree    = 1
-  set Target size              = 20
-  set Fine zone radius         = 1.2
-  set Fine zone depth          = 2
-end
-subsection Output
-  set Profile depth  = 8e-4
-  set Profile points = 41
-  set Plots          = false
-end
-subsection Three-d
-  set Incidence angle      = 45
-  set Friction coefficient = 0.1
-  set Transition layers    = 1
-end
-)";
 
     std::string fixed(double x)
     {
@@ -313,7 +286,7 @@ end
       "(half model, J2 plasticity, active-set contact, Coulomb friction, the shot's translation and spin "
       "through loading and rebound) on a distributed octree mesh; runs under mpirun -np K. Writes "
       "impact3d.h5, summary.json and impact3d_*.vtu/.pvtu. See docs/theory_impact_3d.md.";
-    s.default_scene  = default_scene;
+    s.default_scene  = "impact_3d/oblique.prm";
     s.default_output = "impact3d-output";
     s.declare        = [](dealii::ParameterHandler &prm) { declare_impact_3d_parameters(prm); };
     s.check          = [](dealii::ParameterHandler &prm) { parse_impact_3d_parameters(prm); };

@@ -45,6 +45,13 @@ usp_cli_test(print_parameters_xml 0 "<\\?xml.*<Random_20seed>" chamber --print-p
 usp_cli_test(duration_rounded 0 "done in [0-9]+[.][0-9] s, results" chamber --set "Run/End time=0.05" --set "Run/Warm-up time=0.01" --set "Output/Make plots=false" -o duration-run --overwrite)
 usp_cli_test(help_names_existing_docs 0 "against the sample .docs/theory_chamber.md.. Writes" chamber --help)
 
+# Installed to a temporary prefix, usp reads every default scene from there
+# (one source of each default scene, found after an install too).
+add_test(NAME cli.install_finds_default_scenes
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_prefix
+    -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR}/install_run -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
+set_tests_properties(cli.install_finds_default_scenes PROPERTIES LABELS unit TIMEOUT 120)
+
 # The parameter reference in docs/ is generated; it must match the code.
 foreach(_sub chamber impact pipeline impact3d patch)
   add_test(NAME docs.parameters_up_to_date.${_sub}
