@@ -12,6 +12,28 @@ namespace usp::coupling
   using impact_fe::ImpactParameters;
   using impact_fe::ImpactResult;
 
+  namespace
+  {
+    /// c = |peak_cheap - peak_costly| / |peak_costly| (0 if the latter is 0).
+    double relative_change(const ImpactResult &cheap, const ImpactResult &costly)
+    {
+      return costly.peak_residual_stress_Pa != 0
+               ? std::abs(cheap.peak_residual_stress_Pa - costly.peak_residual_stress_Pa) /
+                   std::abs(costly.peak_residual_stress_Pa)
+               : 0.0;
+    }
+
+    /// Every computed node of NODES again with IP (the elastic nodes stay).
+    void recompute_nodes(VelocityNodes &nodes, const std::string &label, const ImpactParameters &ip, NodeRunner &runner)
+    {
+      const std::vector<double> computed = nodes.computed_velocities();
+      const auto redone                  = runner.run(computed, label, ip);
+      for (std::size_t k = 0, j = 0; k < nodes.velocity.size(); ++k)
+        if (j < computed.size() && nodes.velocity[k] == computed[j])
+          nodes.result[k] = redone[j++];
+    }
+  } // namespace
+
   ModelCheck
   choose_resolution(ImpactParameters &ip, double v_mean, double tolerance, NodeRunner &runner, RunFolder &folder)
   {
@@ -67,15 +89,18 @@ namespace usp::coupling
     check.choice = ip.dynamic_target ? "dynamic (set in Impact/Time stepping)" : "quasi-static";
     if (!enabled || ip.dynamic_target)
       return check;
+    if (!ip.rigid)
+      {
+        check.choice = "quasi-static (not checked: the dynamic target needs the rigid shot)";
+        return check;
+      }
     ImpactParameters dynamic  = ip;
     dynamic.dynamic_target    = true;
     const ImpactResult &quasi = nodes.result.back();
     const ImpactResult other  = runner.run({nodes.velocity.back()}, "inertia check (dynamic target)", dynamic).front();
     check.runs                = 1;
-    check.error               = other.peak_residual_stress_Pa != 0
-                                  ? std::abs(quasi.peak_residual_stress_Pa - other.peak_residual_stress_Pa) /
-                                      std::abs(other.peak_residual_stress_Pa)
-                                  : 0.0;
+    check.error               = relative_change(quasi, other);
+    check.change              = check.error;
     const double restitution_change = std::abs(quasi.restitution - other.restitution);
     const bool keep                 = check.error <= tolerance / 3;
     char line[300];
@@ -97,12 +122,70 @@ namespace usp::coupling
     ip.dynamic_target                 = true;
     check.switched                    = true;
     check.choice                      = "dynamic (the quasi-static target missed Tolerance/3 at the fastest node)";
-    const std::vector<double> computed = nodes.computed_velocities();
-    const auto redone                  = runner.run(computed, "dynamic target", ip);
-    for (std::size_t k = 0, j = 0; k < nodes.velocity.size(); ++k)
-      if (j < computed.size() && nodes.velocity[k] == computed[j])
-        nodes.result[k] = redone[j++];
+    recompute_nodes(nodes, "dynamic target", ip, runner);
     check.error = 0; // the nodes are now dynamic
+    return check;
+  }
+
+  ModelCheck check_shot_model(ImpactParameters &ip,
+                              VelocityNodes &nodes,
+                              const std::vector<double> &velocities,
+                              double tolerance,
+                              bool enabled,
+                              NodeRunner &runner,
+                              RunFolder &folder)
+  {
+    ModelCheck check;
+    check.choice = ip.rigid ? "rigid" : "elastic (set in Impact/Shot)";
+    if (!enabled || !ip.rigid)
+      return check;
+    if (ip.dynamic_target)
+      {
+        folder.log("pipeline: shot model not checked: the dynamic target is implemented for the rigid shot "
+                   "only; the rigid shot is kept");
+        check.choice = "rigid (not checked: dynamic target)";
+        return check;
+      }
+    // The node that carries most of the averaged peak: largest w_k |peak_k|.
+    const std::vector<double> w = node_weights(nodes.velocity, velocities);
+    std::size_t top             = nodes.velocity.size() - 1;
+    double carried              = -1;
+    for (std::size_t k = 0; k < nodes.velocity.size(); ++k)
+      if (w[k] * std::abs(nodes.result[k].peak_residual_stress_Pa) > carried)
+        {
+          carried = w[k] * std::abs(nodes.result[k].peak_residual_stress_Pa);
+          top     = k;
+        }
+    ImpactParameters elastic  = ip;
+    elastic.rigid             = false;
+    const ImpactResult &rigid = nodes.result[top];
+    const ImpactResult other  = runner.run({nodes.velocity[top]}, "shot model check (elastic shot)", elastic).front();
+    check.runs                = 1;
+    check.error               = relative_change(rigid, other);
+    check.change              = check.error;
+    const bool keep           = check.error <= tolerance / 3;
+    char line[300];
+    std::snprintf(line,
+                  sizeof(line),
+                  "pipeline: the elastic shot at V = %.4f m/s (the node of largest weight x |peak|) changes the "
+                  "peak by %.2f %% (%.4g to %.4g Pa): %s",
+                  nodes.velocity[top],
+                  100 * check.error,
+                  rigid.peak_residual_stress_Pa,
+                  other.peak_residual_stress_Pa,
+                  keep ? "the rigid shot is kept (within Tolerance/3)"
+                       : "beyond Tolerance/3, every node is recomputed with the elastic shot");
+    folder.log(line);
+    if (keep)
+      {
+        check.choice = "rigid";
+        return check;
+      }
+    ip.rigid       = false;
+    check.switched = true;
+    check.choice   = "elastic";
+    recompute_nodes(nodes, "elastic shot", ip, runner);
+    check.error = 0; // the nodes are now elastic
     return check;
   }
 

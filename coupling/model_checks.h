@@ -16,7 +16,14 @@
 //   discretisation: 1.5 times the cells per contact radius at the mean
 //                   velocity, Richardson with order 2: e = c / (1 - (2/3)^2);
 //   target inertia: the quasi-static against the dynamic (Newmark) target at
-//                   the fastest node (shortest contact, largest strain rate).
+//                   the fastest node (shortest contact, largest strain rate);
+//   shot model:     the rigid against the elastic shot at the node that
+//                   carries most of the averaged peak, the largest
+//                   w_k |peak_k| (w_k the node's interpolation weight in the
+//                   average). Not the fastest node: the elastic shot's
+//                   relative change falls with the velocity (Ti-6Al-4V 26 %
+//                   at 2 m/s, 7 % at 10 m/s, docs/performance.md), so the
+//                   fastest node would understate it for the average.
 #include <cmath>
 #include <limits>
 #include <string>
@@ -31,6 +38,7 @@ namespace usp::coupling
   {
     std::string choice;                              // what was chosen, in words
     double error = std::numeric_limits<double>::quiet_NaN(); // its share of the error (NaN: not checked)
+    double change = std::numeric_limits<double>::quiet_NaN(); // the measured c (NaN: not checked)
     bool switched = false;                           // the costlier model was taken
     int runs      = 0;                               // impact model runs of the check
   };
@@ -52,6 +60,19 @@ namespace usp::coupling
                                   bool enabled,
                                   NodeRunner &runner,
                                   RunFolder &folder);
+
+  /// The rigid shot against the elastic one at the node of largest
+  /// w_k |peak_k| (weights of VELOCITIES); beyond TOLERANCE/3 every node is
+  /// recomputed with the elastic shot (ip.rigid = false, NODES replaced).
+  /// Not checked (error NaN) when disabled, when Impact/Shot/Rigid = false
+  /// already, or with the dynamic target (rigid shot only).
+  ModelCheck check_shot_model(impact_fe::ImpactParameters &ip,
+                              VelocityNodes &nodes,
+                              const std::vector<double> &velocities,
+                              double tolerance,
+                              bool enabled,
+                              NodeRunner &runner,
+                              RunFolder &folder);
 
   /// The mean-velocity impact with 1.5 times the cells per contact radius
   /// against MEAN (the result at V_MEAN on the pipeline's mesh).

@@ -157,6 +157,8 @@ namespace usp::coupling
 
       // 3. The model checks, and the two-way coupling of the restitution.
       const ModelCheck inertia = check_target_inertia(ip, nodes, pp.tolerance, pp.inertia_check, runner, ctx.folder);
+      const ModelCheck shot =
+        check_shot_model(ip, nodes, velocities, pp.tolerance, pp.shot_model_check, runner, ctx.folder);
       TwoWayCoupling two_way;
       if (pp.two_way)
         two_way = couple_restitution(all.chamber, pp.chamber_replicas, ip, nodes, runner, ctx);
@@ -189,6 +191,7 @@ namespace usp::coupling
       budget.add("sampling", "sampling (2 sigma bootstrap)", average.sampling_error);
       budget.add("discretisation", "discretisation", discretisation.error);
       budget.add("target_inertia", "quasi-static target", inertia.error);
+      budget.add("shot_model", "rigid shot", shot.error);
       budget.add("oblique", "oblique impacts left axisymmetric", oblique.below_threshold_error);
 
       // 8. The records.
@@ -200,6 +203,7 @@ namespace usp::coupling
                               nodes,
                               resolution,
                               inertia,
+                              shot,
                               discretisation,
                               average,
                               oblique,

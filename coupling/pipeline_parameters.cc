@@ -69,6 +69,17 @@ namespace usp::coupling
       "Within Tolerance/3 the quasi-static target is kept and the difference enters the error "
       "budget; beyond it, every node is recomputed with the dynamic target and the run says so.");
     prm.declare_entry(
+      "Shot model check",
+      "true",
+      Patterns::Bool(),
+      "With the rigid shot (Impact/Shot/Rigid = true) and the quasi-static target: run the node "
+      "that carries most of the averaged peak (largest weight x |peak|) once more with the elastic "
+      "shot (Impact/Shot/Young's modulus, Poisson ratio) and compare the peak residual stress. "
+      "Within Tolerance/3 the rigid shot is kept and the change enters the error budget as "
+      "shot_model; beyond it, every node is recomputed with the elastic shot (6-12x the CPU time "
+      "of a rigid run) and the run says so. false: no check, the shot of Impact/Shot/Rigid is "
+      "used as set (to force the elastic shot: Rigid = false).");
+    prm.declare_entry(
       "Chamber replicas",
       "1",
       Patterns::Integer(1, 1000),
@@ -148,6 +159,7 @@ namespace usp::coupling
     a.pipeline.refinement_criterion      = prm.get("Refinement criterion");
     a.pipeline.chamber_replicas          = prm.get_integer("Chamber replicas");
     a.pipeline.inertia_check             = prm.get_bool("Target inertia check");
+    a.pipeline.shot_model_check          = prm.get_bool("Shot model check");
     a.pipeline.print_average_profile     = prm.get("Stress profile") == "print average";
     a.pipeline.bootstrap_samples         = prm.get_integer("Bootstrap samples");
     a.pipeline.discretisation_check      = prm.get_bool("Discretisation check");

@@ -22,6 +22,7 @@ namespace usp::coupling
     std::string refinement_criterion = "averaged profile";
     int chamber_replicas             = 1;
     bool inertia_check               = true;
+    bool shot_model_check            = true;
     bool print_average_profile       = true;
     int bootstrap_samples            = 200;
     bool discretisation_check        = true;

@@ -347,6 +347,10 @@ namespace usp::coupling
           .add("discretisation_relative_error", discretisation_error)
           .add("target_model", target_choice)
           .add("target_inertia_relative_error", inertia_error)
+          .add("shot_model", o.shot.switched ? "elastic" : (o.impact.rigid ? "rigid" : "elastic"))
+          .add("shot_model_choice", o.shot.choice)
+          .add("elastic_shot_change", o.shot.change)
+          .add("shot_model_relative_error", o.budget.value("shot_model"))
           .add("oblique_model", pp.oblique.three_d ? "criterion" : "axisymmetric")
           .add("oblique_threshold_angle_deg", pp.oblique.threshold_angle_deg)
           .add("impacts_axisymmetric", static_cast<long long>(oblique.impacts_axisymmetric))
@@ -446,7 +450,11 @@ namespace usp::coupling
                << " um): its compressive depth is at least that (a deeper Impact/Output/Profile depth gives "
                   "it).\n\n";
         md
-           << "Target: " << target_choice << "; impact mesh: " << resolution_choice << ".\n\n"
+           << "Target: " << target_choice << "; shot: " << o.shot.choice
+           << (std::isnan(o.shot.change) ? std::string()
+                                         : " (elastic shot changes the peak by " +
+                                             std::to_string(100 * o.shot.change) + " %)")
+           << "; impact mesh: " << resolution_choice << ".\n\n"
            << "Models: " << oblique.impacts_axisymmetric << " impacts axisymmetric (normal velocity), "
            << oblique.impacts_three_d << " with the 3D change (incidence above "
            << pp.oblique.threshold_angle_deg << " deg"

@@ -24,7 +24,7 @@ namespace usp::coupling
     const impact_fe::ImpactParameters &impact; // as the checks left it
     const ImpactDistribution &impacts;
     const VelocityNodes &nodes;
-    const ModelCheck &resolution, &inertia, &discretisation;
+    const ModelCheck &resolution, &inertia, &shot, &discretisation;
     const ImpactAverage &average;
     const ObliqueCorrection &oblique;
     const TwoWayCoupling &two_way;

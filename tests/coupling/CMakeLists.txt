@@ -81,3 +81,10 @@ add_test(NAME pipeline.restart_fingerprint
     -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/restart_fingerprint
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_restart_fingerprint.cmake)
 set_tests_properties(pipeline.restart_fingerprint PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
+
+# The rigid shot kept (Al 2024) or abandoned (Ti-6Al-4V) by its shot model check.
+add_test(NAME pipeline.shot_model
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/shot_model
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_shot_model.cmake)
+set_tests_properties(pipeline.shot_model PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
