@@ -9,6 +9,7 @@ add_library(usp_coupling
   velocity_nodes.cc
   model_checks.cc
   two_way_coupling.cc
+  calibration_uncertainty.cc
   impact_average.cc
   error_budget.cc
   pipeline_records.cc

@@ -18,6 +18,7 @@
 #include "common/hdf5_file.h"
 #include "common/json.h"
 #include "common/run_folder.h"
+#include "coupling/calibration_uncertainty.h"
 #include "coupling/error_budget.h"
 #include "coupling/impact_average.h"
 #include "coupling/impact_distribution.h"
@@ -160,6 +161,9 @@ namespace usp::coupling
       TwoWayCoupling two_way;
       if (pp.two_way)
         two_way = couple_restitution(all.chamber, pp.chamber_replicas, ip, nodes, runner, ctx);
+      CalibrationUncertainty calibration;
+      if (pp.impacts_file.empty())
+        calibration = rerun_calibrated_chamber(pp.calibration, all.chamber, pp.chamber_replicas, ip, nodes, runner, ctx);
 
       // 4. The average over the impacts, the oblique impacts' 3D change and
       // the bootstrap band.
@@ -167,6 +171,7 @@ namespace usp::coupling
       const ObliqueCorrection oblique = oblique_stage(pp.oblique, ip, impacts.record, pp.print_average_profile, nodes.scale(), ctx);
       add_oblique_change(average, oblique.averaged_change);
       average_two_way(two_way, nodes);
+      average_calibration(calibration, nodes, average, oblique.averaged_change);
       bootstrap(average, nodes, velocities, oblique.averaged_change, pp.bootstrap_samples, ctx.seed);
 
       // 5. Where on the sample.
@@ -190,6 +195,8 @@ namespace usp::coupling
       budget.add("discretisation", "discretisation", discretisation.error);
       budget.add("target_inertia", "quasi-static target", inertia.error);
       budget.add("oblique", "oblique impacts left axisymmetric", oblique.below_threshold_error);
+      if (calibration.done)
+        budget.add("calibration", "calibrated chamber parameters (-+ 1 std)", calibration.peak_relative_error);
 
       // 8. The records.
       const int runs_computed = runner.total_computed();
@@ -209,7 +216,8 @@ namespace usp::coupling
                               budget,
                               runs_computed,
                               runs_reused,
-                              ctx.folder.elapsed_seconds()},
+                              ctx.folder.elapsed_seconds(),
+                              &calibration},
                              ctx);
       return 0;
     }

@@ -128,6 +128,7 @@ namespace usp::coupling
       "[0.01, 0.9999].");
     prm.leave_subsection();
     declare_oblique_parameters(prm);
+    declare_calibration_parameters(prm);
     prm.leave_subsection();
     prm.enter_subsection("Chamber");
     declare_chamber_parameters(prm);
@@ -159,7 +160,8 @@ namespace usp::coupling
     a.pipeline.minimum_impacts_per_cell = prm.get_integer("Minimum impacts per cell");
     a.pipeline.target_coverage          = prm.get_double("Target coverage");
     prm.leave_subsection();
-    a.pipeline.oblique = parse_oblique_parameters(prm);
+    a.pipeline.oblique     = parse_oblique_parameters(prm);
+    a.pipeline.calibration = parse_calibration_parameters(prm);
     prm.leave_subsection();
     if (a.pipeline.maximum_nodes < a.pipeline.initial_nodes)
       throw InputError(
@@ -195,6 +197,10 @@ namespace usp::coupling
       throw InputError("entry 'Pipeline/Maps/Cell size' = " + std::to_string(a.pipeline.map_cell_size) +
                        " m: must not exceed the sample (Chamber/Chamber/Length and Width)");
     check_same_shot(a);
+    if (a.pipeline.calibration.standard_deviation > 0 && !a.pipeline.impacts_file.empty())
+      throw InputError("entry 'Pipeline/Calibration uncertainty/Standard deviation' > 0 reruns the chamber, but "
+                       "'Pipeline/Impacts file' is set (no chamber runs): set the deviation to 0 or empty the file");
+    check_calibration_parameters(a.pipeline.calibration, prm);
     return a;
   }
 

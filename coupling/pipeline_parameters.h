@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "coupling/calibration_uncertainty.h"
 #include "coupling/oblique_impacts.h"
 #include "dynamics/chamber_parameters.h"
 #include "impact_fe/impact_parameters.h"
@@ -32,6 +33,7 @@ namespace usp::coupling
     int minimum_impacts_per_cell     = 30;
     double target_coverage           = 0.98;
     ObliqueParameters oblique;
+    CalibrationParameters calibration;
   };
 
   struct AllParameters

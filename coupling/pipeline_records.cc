@@ -408,6 +408,8 @@ namespace usp::coupling
             add_h("peak_residual_stress_Pa", maps.peak_stress, maps.impacts);
             add_h("compressive_depth_m", maps.compressive_depth, maps.impacts);
           }
+        if (o.calibration)
+          add_calibration_summary(s, *o.calibration);
         folder.write_text("summary.json", s.str() + "\n");
 
         std::ostringstream md;
@@ -462,6 +464,8 @@ namespace usp::coupling
              << "); averaged peak " << m_coupled.peak_stress_Pa / 1e6 << " MPa ("
              << 100 * relative_difference(m_coupled.peak_stress_Pa, m_avg.peak_stress_Pa)
              << " % against the one-way average).\n";
+        if (o.calibration)
+          md << calibration_report(*o.calibration);
         folder.write_text("report.md", md.str());
 
         if (pp.make_plots)

@@ -33,6 +33,7 @@ namespace usp::coupling
     const ErrorBudget &budget;
     int runs_computed = 0, runs_reused = 0;
     double wall_s = 0;
+    const CalibrationUncertainty *calibration = nullptr; // null: not estimated
   };
 
   /// Writes pipeline.h5, summary.json, report.md and the plots (rank 0),

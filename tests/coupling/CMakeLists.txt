@@ -81,3 +81,11 @@ add_test(NAME pipeline.restart_fingerprint
     -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/restart_fingerprint
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_restart_fingerprint.cmake)
 set_tests_properties(pipeline.restart_fingerprint PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
+
+# The calibrated parameters' uncertainty in the error budget.
+add_test(NAME pipeline.calibration_uncertainty
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/calibration_uncertainty
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_calibration.cmake)
+set_tests_properties(pipeline.calibration_uncertainty PROPERTIES LABELS pipeline TIMEOUT 900
+  FIXTURES_REQUIRED pipeline_run)
