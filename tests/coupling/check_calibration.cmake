@@ -54,7 +54,7 @@ foreach(side minus plus)
   file(READ ${OUT}/cal/chamber_calibration_${side}/summary.json dummy) # the shifted chamber's folder
   string(JSON p_${side} GET "${cal}" calibration_${side}_averaged_peak_residual_stress_Pa)
   string(JSON n_${side} GET "${cal}" calibration_${side}_sample_impacts)
-  string(JSON v_${side} GET "${cal}" calibration_${side}_mean_normal_velocity_m_s)
+  string(JSON cv_${side} GET "${cal}" calibration_${side}_mean_normal_velocity_m_s)
 endforeach()
 file(READ ${OUT}/cal/report.md md)
 if(NOT md MATCHES "calibrated chamber parameters" OR NOT md MATCHES "Calibration uncertainty")
@@ -81,7 +81,7 @@ import sys
 e,total,total0,peak,peak0=${e},${total},${total0},${peak},${peak0}
 p={'minus':${p_minus},'plus':${p_plus}}; mp={'minus':${mp_minus},'plus':${mp_plus}}
 n={'minus':${n_minus},'plus':${n_plus}}; mn={'minus':${mn_minus},'plus':${mn_plus}}
-v={'minus':${v_minus},'plus':${v_plus}}; mv={'minus':${mv_minus},'plus':${mv_plus}}
+v={'minus':${cv_minus},'plus':${cv_plus}}; mv={'minus':${mv_minus},'plus':${mv_plus}}
 bad=[]
 if not e>0: bad.append('calibration_relative_error %g not > 0'%e)
 if abs(peak-peak0)>1e-9*abs(peak0): bad.append('central peak %g != reference %g'%(peak,peak0))
