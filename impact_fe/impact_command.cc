@@ -193,6 +193,15 @@ end
       for (const auto &r : rs)
         converged = converged && r.converged;
       j.add("converged", converged);
+      // A compressive depth at the end of 'Output/Profile depth' is a lower
+      // bound only (issue 21.4): flagged, and the velocities where it is.
+      std::vector<double> capped;
+      for (const auto &r : rs)
+        if (r.compressive_depth_at_profile_end)
+          capped.push_back(r.impact_velocity_m_s);
+      j.add("compressive_depth_at_profile_end", !capped.empty());
+      if (sweep)
+        j.add("compressive_depth_at_profile_end_velocities_m_s", capped);
       j.add("dofs", rs.front().dofs);
       return j;
     }
@@ -220,6 +229,12 @@ end
           };
           results.push_back(simulate_impact(p, velocities[i], log, vtu));
         }
+      for (const auto &r : results)
+        if (r.compressive_depth_at_profile_end)
+          ctx.folder.log("impact: warning: at " + fixed(r.impact_velocity_m_s) +
+                         " m/s the compressive depth reaches the end of 'Output/Profile depth' = " +
+                         fixed(p.profile_depth_m) + " m: " + fixed(r.compressive_depth_m) +
+                         " m is a lower bound (summary.json: compressive_depth_at_profile_end)");
       write_hdf5(ctx.folder.path("impact.h5"), p, results, ctx.provenance);
       ctx.folder.write_text("summary.json", summary(p, results).str() + "\n");
 

@@ -10,6 +10,12 @@ if(TARGET usp)
   # run_regression.cmake writes DIR.output beside DIR: the parent must exist
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/regression)
   usp_add_regression_test(impact_default impact ${CMAKE_SOURCE_DIR}/inputs/impact/regression.prm regression)
+  # A compressive depth at the end of 'Output/Profile depth' is flagged in
+  # summary.json (issue 21.4).
+  add_test(NAME impact.capped_compressive_depth
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_capped_depth.sh $<TARGET_FILE:usp>
+      ${CMAKE_SOURCE_DIR}/inputs/impact/regression.prm ${CMAKE_CURRENT_BINARY_DIR}/capped_depth)
+  set_tests_properties(impact.capped_compressive_depth PROPERTIES LABELS unit TIMEOUT 300)
 endif()
 
 # Bad input at the command line: one clear message naming the entry, exit 2
