@@ -78,6 +78,27 @@ namespace usp::coupling::patch
   {
     if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
       return;
+    if (!study.budget_exhausted.empty())
+      {
+        // Stopped early: no figure of an unfinished sequence is reported;
+        // the checkpoint lets `--restart` continue it.
+        log("patch: warning: stopped early: " + study.stop_message +
+            "; no figures are written; `usp patch --restart " + ctx.folder.dir() +
+            "` (without or with a larger budget) continues the sequence");
+        JsonObject j;
+        j.add("target_material", study.impact.target.name)
+          .add("chamber_record", study.record)
+          .add("impacts", (long long)study.n)
+          .add("impacts_done", (long long)study.combined.outcomes.size())
+          .add("isotropic_impacts_done", (long long)study.isotropic_run.outcomes.size())
+          .add("complete", false)
+          .add("budget_exhausted", study.budget_exhausted)
+          .add("stop_message", study.stop_message)
+          .add("wall_time_budget_s", p.wall_time_budget)
+          .add("wall_time_s", ctx.folder.elapsed_seconds());
+        ctx.folder.write_text("summary.json", j.str() + "\n");
+        return;
+      }
     const std::string &record         = study.record;
     const ImpactParameters &ip        = study.impact;
     const ImpactParameters &ip_iso    = study.impact_isotropic;
@@ -123,7 +144,8 @@ namespace usp::coupling::patch
       .add("cells", main_run.cells)
       .add("mpi_ranks", (long long)dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD))
       .add("wall_time_3d_s", main_run.wall)
-      .add("wall_time_s", ctx.folder.elapsed_seconds());
+      .add("wall_time_s", ctx.folder.elapsed_seconds())
+      .add("complete", true);
     j.add("patch_vs_pipeline_average",
           compare(depth,
                   mean_last,

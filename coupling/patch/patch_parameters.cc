@@ -108,6 +108,13 @@ namespace usp::coupling::patch
                       "With an armstrong-frederick material: run the sequence again with its isotropic-only "
                       "counterpart (the same monotonic curve) and report the difference.");
     prm.declare_entry("Plots", "true", Bool(), "Make patch.png with coupling/patch/plot_patch.py.");
+    prm.declare_entry("Wall time budget",
+                      "0",
+                      Double(0, 1e9),
+                      "Wall time the run may take, s (0 to 1e9; 0: no limit). Checked after each finished "
+                      "(checkpointed) impact: when spent the run ends there with summary.json "
+                      "(complete: false, budget_exhausted: \"wall time\") and no figures; `--restart` from "
+                      "its folder continues the sequence.");
     prm.leave_subsection();
   }
 
@@ -134,6 +141,7 @@ namespace usp::coupling::patch
     p.linear_tolerance         = prm.get_double("Linear tolerance");
     p.isotropic_comparison     = prm.get_bool("Isotropic comparison");
     p.make_plots               = prm.get_bool("Plots");
+    p.wall_time_budget         = prm.get_double("Wall time budget");
     const double half_fine     = p.patch_size + p.impact_margin + 2; // in contact radii, upper estimate
     require(p.block_size >= 2 * std::max(half_fine, p.fine_zone_depth),
             "Patch/Block size",

@@ -37,6 +37,7 @@ namespace usp::coupling::patch
     double linear_tolerance      = 1e-8;
     bool isotropic_comparison    = true;
     bool make_plots              = true;
+    double wall_time_budget      = 0; // s; 0: none. Checked after each finished impact
   };
 
   void declare_patch_parameters(dealii::ParameterHandler &prm);

@@ -264,6 +264,7 @@ namespace usp::coupling::patch
                           double v_yield,
                           const Checkpoint &checkpoint,
                           const std::string &restart_dir,
+                          const std::function<bool()> &budget_spent,
                           const std::function<void(const std::string &)> &log)
     {
       PatchRun run;
@@ -316,6 +317,11 @@ namespace usp::coupling::patch
           run.outcomes.push_back(o);
           run.profiles.push_back(current);
           save(i + 1);
+          if (i + 1 < n && budget_spent())
+            {
+              run.stopped = true;
+              break;
+            }
         }
       return run;
     }
@@ -436,9 +442,17 @@ namespace usp::coupling::patch
     if (root)
       std::filesystem::create_directories(cdir);
     dealii::Utilities::MPI::sum(0, MPI_COMM_WORLD);
-    const PatchRun main_run = run_sequence(mp, seq, n, v_yield, {cdir, "combined"}, ctx.restart_dir, log);
+    // 'Patch/Wall time budget': every rank stops after the same impact (the
+    // largest elapsed time of the ranks decides).
+    const auto budget_spent = [&]() {
+      return p.wall_time_budget > 0 &&
+             dealii::Utilities::MPI::max(ctx.folder.elapsed_seconds(), MPI_COMM_WORLD) > p.wall_time_budget;
+    };
+    const PatchRun main_run =
+      run_sequence(mp, seq, n, v_yield, {cdir, "combined"}, ctx.restart_dir, budget_spent, log);
 
-    const bool do_iso = p.isotropic_comparison && ip.target.law == HardeningLaw::armstrong_frederick;
+    const bool do_iso = p.isotropic_comparison && ip.target.law == HardeningLaw::armstrong_frederick &&
+                        !main_run.stopped;
     PatchRun iso_run;
     std::vector<std::vector<double>> single_iso;
     ImpactParameters ip_iso = ip;
@@ -452,7 +466,10 @@ namespace usp::coupling::patch
               : std::vector<double>(ip.profile_points, 0.0));
         PatchModelParameters mpi = mp;
         mpi.base.target          = ip_iso.target;
-        iso_run = run_sequence(mpi, seq, n, v_yield, {cdir, "isotropic"}, ctx.restart_dir, log);
+        if (!budget_spent())
+          iso_run = run_sequence(mpi, seq, n, v_yield, {cdir, "isotropic"}, ctx.restart_dir, budget_spent, log);
+        else
+          iso_run.stopped = true;
       }
 
     // 5. References after each impact.
@@ -505,6 +522,16 @@ namespace usp::coupling::patch
     s.superposition_isotropic    = sup_iso;
     s.combined                   = main_run;
     s.isotropic_run              = iso_run;
+    if (main_run.stopped || iso_run.stopped)
+      {
+        s.budget_exhausted = "wall time";
+        s.stop_message     = "'Patch/Wall time budget' = " + fixed(p.wall_time_budget) + " s spent after " +
+                         std::to_string(main_run.outcomes.size()) + " of " + std::to_string(n) +
+                         " impacts of the combined sequence" +
+                         (main_run.stopped ? std::string()
+                                           : " and " + std::to_string(iso_run.outcomes.size()) +
+                                               " of the isotropic one");
+      }
     return s;
   }
 } // namespace usp::coupling::patch

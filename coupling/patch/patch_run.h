@@ -38,6 +38,7 @@ namespace usp::coupling::patch
     std::vector<PatchProfiles> profiles; // after each impact (elastic ones copy the previous)
     long long dofs = 0, cells = 0;
     double h = 0, B = 0, wall = 0;
+    bool stopped = false; // 'Patch/Wall time budget' spent: fewer outcomes than planned
   };
 
   /// What a `usp patch` run computed (every rank holds it).
@@ -59,6 +60,10 @@ namespace usp::coupling::patch
     std::vector<std::vector<double>> single, average, superposition;
     std::vector<std::vector<double>> single_isotropic, average_isotropic, superposition_isotropic;
     PatchRun combined, isotropic_run;
+    // "wall time" if 'Patch/Wall time budget' ended the run early (after
+    // the last checkpointed impact; the figures are then not computed),
+    // else empty; stop_message says where it stopped.
+    std::string budget_exhausted, stop_message;
   };
 
   /// Runs the study (collective over MPI_COMM_WORLD); LOG on rank 0 only.
