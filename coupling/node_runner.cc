@@ -162,13 +162,17 @@ namespace usp::coupling
       }
   }
 
-  NodeRunner::NodeRunner(RunFolder &folder, const std::string &version, const std::string &restart_dir)
+  NodeRunner::NodeRunner(RunFolder &folder,
+                         const std::string &version,
+                         const std::string &restart_dir,
+                         double wall_time_budget)
       : folder(folder)
       , version(version)
       , dir(folder.path("nodes"))
       , restart_dir(restart_dir.empty() ? "" : restart_dir + "/nodes")
       , rank(dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD))
       , ranks(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD))
+      , wall_time_budget(wall_time_budget)
   {
     // A fresh run computes everything; only --restart reuses nodes.
     if (restart_dir.empty() && rank == 0)
@@ -193,6 +197,7 @@ namespace usp::coupling
     const std::string q_key = impact_fingerprint(q) + " version " + version;
     std::vector<std::vector<double>> packed(velocities.size());
     std::string failure;
+    bool spent = false;
     for (std::size_t i = 0; i < velocities.size(); ++i)
       if (i % ranks == rank)
         {
@@ -209,6 +214,12 @@ namespace usp::coupling
               if (!restart_dir.empty() && !file_exists(dir + "/" + name))
                 write_node_file(dir + "/" + name, key, stored);
               continue;
+            }
+          // The budget: a safe point is after a finished node run (its file is written).
+          if (wall_time_budget > 0 && computed > 0 && folder.elapsed_seconds() > wall_time_budget)
+            {
+              spent = true;
+              break;
             }
           try
             {
@@ -245,6 +256,11 @@ namespace usp::coupling
         }
     // Every rank learns about a failure anywhere, then the results.
     const std::vector<std::string> failures = dealii::Utilities::MPI::all_gather(MPI_COMM_WORLD, failure);
+    if (dealii::Utilities::MPI::logical_or(spent, MPI_COMM_WORLD))
+      throw WallTimeBudgetSpent("'Pipeline/Wall time budget' = " + format(wall_time_budget) + " s spent after " +
+                                std::to_string(total_computed()) + " impact-model runs (" + label +
+                                "); the finished nodes are kept in " + dir + "; `usp pipeline FILE --restart " +
+                                folder.dir() + "` resumes without recomputing them");
     for (const auto &f : failures)
       if (!f.empty())
         throw SolverError(f + ". The finished nodes are kept in " + dir + "; `usp pipeline FILE --restart " +

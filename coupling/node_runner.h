@@ -6,6 +6,7 @@
 // the velocity and the program version): a restart reuses a node file only
 // if its fingerprint matches, else the node is recomputed. The runs are
 // shared out over the MPI ranks; every rank gets every result.
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -24,12 +25,25 @@ namespace usp::coupling
   /// truncated or was written with another fingerprint.
   bool read_node_file(const std::string &path, const std::string &fingerprint, impact_fe::ImpactResult &r);
 
+  /// Thrown (on every rank) by NodeRunner::run when its wall time budget
+  /// is spent: the finished node files are in place, the run stops cleanly.
+  struct WallTimeBudgetSpent : std::runtime_error
+  {
+    using std::runtime_error::runtime_error;
+  };
+
   class NodeRunner
   {
   public:
     /// Node files go to FOLDER/nodes (cleared on a fresh run); RESTART_DIR
     /// (empty: fresh run) is where earlier node files are looked for.
-    NodeRunner(RunFolder &folder, const std::string &version, const std::string &restart_dir);
+    /// WALL_TIME_BUDGET (s, 0: none): once FOLDER's elapsed time exceeds
+    /// it, no further node is computed after the first one of this rank
+    /// (run() throws WallTimeBudgetSpent).
+    NodeRunner(RunFolder &folder,
+               const std::string &version,
+               const std::string &restart_dir,
+               double wall_time_budget = 0);
 
     /// Runs (or reloads) the impacts with parameters P at the velocities,
     /// shared out over the ranks; every rank returns all results. LABEL
@@ -45,6 +59,7 @@ namespace usp::coupling
     RunFolder &folder;
     const std::string version, dir, restart_dir;
     const unsigned rank, ranks;
+    const double wall_time_budget;
     int computed = 0, reused = 0;
   };
 } // namespace usp::coupling

@@ -140,7 +140,7 @@ namespace usp::coupling
 
       // 2. The impact mesh (optionally from the tolerance) and the adaptive
       // velocity nodes.
-      NodeRunner runner(ctx.folder, ctx.provenance.version, ctx.restart_dir);
+      NodeRunner runner(ctx.folder, ctx.provenance.version, ctx.restart_dir, pp.wall_time_budget);
       ModelCheck resolution;
       resolution.choice = "fixed by Impact/Mesh";
       if (pp.resolution_from_tolerance)
@@ -213,6 +213,29 @@ namespace usp::coupling
                              ctx);
       return 0;
     }
+
+    // 'Pipeline/Wall time budget' spent (NodeRunner): the finished node
+    // files stay for `--restart`; summary.json says the run is incomplete
+    // and carries no figure.
+    int run_pipeline_within_budget(RunContext &ctx)
+    {
+      try
+        {
+          return run_pipeline(ctx);
+        }
+      catch (const WallTimeBudgetSpent &e)
+        {
+          ctx.folder.log(std::string("pipeline: warning: stopped early: ") + e.what() + "; no figures are written");
+          JsonObject j;
+          j.add("complete", false)
+            .add("budget_exhausted", "wall time")
+            .add("stop_message", e.what())
+            .add("wall_time_budget_s", ctx.prm.get_double({"Pipeline"}, "Wall time budget"))
+            .add("wall_time_s", ctx.folder.elapsed_seconds());
+          ctx.folder.write_text("summary.json", j.str() + "\n");
+          return 0;
+        }
+    }
   } // namespace
 
   Subcommand pipeline_subcommand()
@@ -247,7 +270,7 @@ end
 )";
     s.declare        = declare_pipeline_parameters;
     s.check          = [](dealii::ParameterHandler &prm) { parse_pipeline_parameters(prm); };
-    s.run            = run_pipeline;
+    s.run            = run_pipeline_within_budget;
     s.restartable    = true;
     return s;
   }

@@ -108,6 +108,13 @@ namespace usp::coupling
                       "true",
                       Patterns::Bool(),
                       "Draw the PNG plots with /usr/bin/python3 (matplotlib, h5py).");
+    prm.declare_entry("Wall time budget",
+                      "0",
+                      Patterns::Double(0, 1e9),
+                      "Wall time the run may take, s (0 to 1e9; 0: no limit). Checked before each impact-model "
+                      "run at a velocity node once one has finished: when spent the run ends there with "
+                      "summary.json (complete: false, budget_exhausted: \"wall time\") and no figures; the "
+                      "node files stay, and `--restart` from its folder reuses them.");
     prm.enter_subsection("Maps");
     prm.declare_entry(
       "Cell size",
@@ -152,6 +159,7 @@ namespace usp::coupling
     a.pipeline.bootstrap_samples         = prm.get_integer("Bootstrap samples");
     a.pipeline.discretisation_check      = prm.get_bool("Discretisation check");
     a.pipeline.make_plots                = prm.get_bool("Make plots");
+    a.pipeline.wall_time_budget          = prm.get_double("Wall time budget");
     a.pipeline.two_way                   = prm.get("Restitution of the sample") == "from impact model";
     a.pipeline.resolution_from_tolerance = prm.get("Impact resolution") == "from tolerance";
     prm.enter_subsection("Maps");

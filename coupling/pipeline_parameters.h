@@ -31,6 +31,7 @@ namespace usp::coupling
     double map_cell_size             = 5e-3;
     int minimum_impacts_per_cell     = 30;
     double target_coverage           = 0.98;
+    double wall_time_budget          = 0; // s; 0: none (checked before each impact-model run)
     ObliqueParameters oblique;
   };
 

@@ -49,6 +49,13 @@ add_test(NAME pipeline.failing_node
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_failing_node.cmake)
 set_tests_properties(pipeline.failing_node PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
 
+# 'Pipeline/Wall time budget': stopped after the first node run, resumed.
+add_test(NAME pipeline.wall_time_budget
+  COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
+    -DREFERENCE=${_dir} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/wall_time_budget
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_wall_time_budget.cmake)
+set_tests_properties(pipeline.wall_time_budget PROPERTIES LABELS pipeline TIMEOUT 900 FIXTURES_REQUIRED pipeline_run)
+
 add_test(NAME pipeline.two_way
   COMMAND ${CMAKE_COMMAND} -DUSP=$<TARGET_FILE:usp> -DPRM=${CMAKE_SOURCE_DIR}/inputs/pipeline/test_small.prm
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/two_way -P ${CMAKE_CURRENT_SOURCE_DIR}/check_two_way.cmake)

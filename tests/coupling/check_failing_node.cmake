@@ -3,6 +3,7 @@
 # `--restart` resumes without recomputing them, to the uninterrupted
 # run's numbers (the end-to-end run is the reference). The failure is
 # injected through the documented testing hook USP_FAIL_IMPACT_ABOVE.
+include(${CMAKE_CURRENT_LIST_DIR}/resumed_run.cmake)
 file(REMOVE_RECURSE ${OUT})
 file(READ ${REFERENCE}/summary.json ref)
 string(JSON v_max GET "${ref}" max_normal_velocity_m_s)
@@ -35,16 +36,5 @@ execute_process(COMMAND ${USP} pipeline ${PRM} --restart ${OUT} --quiet RESULT_V
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "restart after the failure failed (${rc}): ${err}")
 endif()
-file(READ ${OUT}/summary.json new)
-string(JSON reused GET "${new}" impact_model_runs_reused)
-if(reused LESS n_kept)
-  message(FATAL_ERROR "restart reused ${reused} runs, but ${n_kept} finished nodes were on disk")
-endif()
-foreach(key averaged_peak_residual_stress_Pa averaged_compressive_depth_m sample_impacts velocity_nodes)
-  string(JSON a GET "${new}" ${key})
-  string(JSON b GET "${ref}" ${key})
-  if(NOT a STREQUAL b)
-    message(FATAL_ERROR "${key}: resumed ${a}, uninterrupted ${b}")
-  endif()
-endforeach()
+check_resumed_run(${OUT} "${ref}" ${n_kept})
 message(STATUS "failure at V = ${v_failed} m/s; ${n_kept} nodes kept, ${reused} reused on restart")
