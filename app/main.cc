@@ -22,5 +22,5 @@ int main(int argc, char **argv)
                                      usp::coupling::patch::patch_subcommand(),
                                      usp::coupling::pipeline_subcommand(),
                                      usp::measure::measure_subcommand(),
-                                     usp::calibration::calibrate_subcommand()}});
+                                     usp::calibration::calibrate_subcommand()});
 }
