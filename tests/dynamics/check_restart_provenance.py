@@ -53,7 +53,7 @@ for name, args, expect in cases:
 missing = work + "/provenance_missing"
 shutil.rmtree(missing, ignore_errors=True)
 rc, out = usp_chamber(["--set", "Run/End time=2", "--restart", missing])
-if rc != 2 or "no such run folder" not in out or os.path.exists(missing):
+if rc != 2 or "no such folder" not in out or os.path.exists(missing):
     fails.append("missing folder: exit %d, created %s: %s" % (rc, os.path.exists(missing), out.strip()))
 
 corrupt = work + "/provenance_corrupt"
