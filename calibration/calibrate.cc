@@ -20,10 +20,6 @@
 #include "common/json.h"
 #include "coupling/chamber_stage.h"
 
-#ifndef USP_SOURCE_DIR
-#define USP_SOURCE_DIR "."
-#endif
-
 namespace usp::calibration
 {
   namespace
